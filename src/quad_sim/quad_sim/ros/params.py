@@ -1,0 +1,158 @@
+"""ROS parameters declared from the cores' parameter specs.
+
+Every parameter dataclass of a core (fields made with
+:func:`quad_sim.core.spec.param`) becomes a set of ROS parameters with a
+descriptor that carries its description, unit and range, so
+``ros2 param describe`` shows what the code checks. Values arriving from a
+params file or ``ros2 param set`` are checked by the dataclass itself, so the
+same rule applies everywhere and a refused value changes nothing.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from typing import Any, Callable, Iterable, Optional, Type, TypeVar
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange,
+                                ParameterDescriptor, SetParametersResult)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from quad_sim.core import spec
+
+T = TypeVar("T")
+
+# Parameters every rclpy node may receive that no core declares.
+_ALWAYS_ALLOWED = {"use_sim_time", "start_type_description_service"}
+
+
+class ConfigError(Exception):
+    """A configuration problem found at start-up: the node exits with it."""
+
+
+def _descriptor(name: str, meta: spec.ParamMeta, default: Any, read_only: bool) -> ParameterDescriptor:
+    unit = f" [{meta.unit}]" if meta.unit not in ("", "-") else ""
+    d = ParameterDescriptor(name=name, description=f"{meta.doc}{unit}; range {meta.range_text()}",
+                            read_only=read_only, dynamic_typing=True)
+    if isinstance(default, float) and meta.low is not None and meta.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(meta.low),
+                                                     to_value=float(meta.high), step=0.0)]
+    elif (isinstance(default, int) and not isinstance(default, bool)
+          and meta.low is not None and meta.high is not None):
+        d.integer_range = [IntegerRange(from_value=int(meta.low), to_value=int(meta.high), step=0)]
+    if meta.choices is not None:
+        d.additional_constraints = "one of: " + ", ".join(str(c) for c in meta.choices)
+    return d
+
+
+def _ros_value(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _py_value(value: Any) -> Any:
+    if isinstance(value, (list, tuple)) or type(value).__name__ == "array":
+        return tuple(value)
+    return value
+
+
+class SpecParameters:
+    """Declares one or more parameter dataclasses on a node and keeps them valid.
+
+    Args:
+        node: the node.
+        groups: name -> (dataclass type, prefix). Parameter names are
+            ``prefix + field`` (prefix may be "").
+        read_only: field names that cannot change after start-up.
+        on_change: called with the name of a group and its new validated
+            instance after a runtime change was accepted.
+
+    Start-up problems (wrong type, out of range, a name no group declares)
+    raise :class:`ConfigError` naming the parameter.
+    """
+
+    def __init__(self, node: Node, groups: dict[str, tuple[Type[Any], str]], *,
+                 read_only: Iterable[str] = (),
+                 on_change: Optional[Callable[[str, Any], None]] = None,
+                 extra_known: Iterable[str] = ()) -> None:
+        self._node = node
+        self._groups = groups
+        self._on_change = on_change
+        self._read_only = set(read_only)
+        self.values: dict[str, Any] = {}
+        self._names: dict[str, tuple[str, str]] = {}  # ros name -> (group, field)
+        for group, (cls, prefix) in groups.items():
+            for field_name, (f, meta) in spec.specs(cls).items():
+                ros_name = prefix + field_name
+                self._names[ros_name] = (group, field_name)
+                default = spec.default_of(f)
+                try:
+                    node.declare_parameter(ros_name, _ros_value(default),
+                                           _descriptor(ros_name, meta, default,
+                                                       field_name in self._read_only))
+                except Exception as exc:  # rclpy raises several types here
+                    raise ConfigError(f"parameter '{ros_name}': {exc}") from None
+            self.values[group] = self._build(group)
+        self._check_unknown(set(extra_known))
+        node.add_on_set_parameters_callback(self._on_set)
+
+    def _build(self, group: str, overrides: Optional[dict[str, Any]] = None) -> Any:
+        cls, prefix = self._groups[group]
+        kwargs = {}
+        for field_name in spec.specs(cls):
+            value = self._node.get_parameter(prefix + field_name).value
+            if overrides and prefix + field_name in overrides:
+                value = overrides[prefix + field_name]
+            kwargs[field_name] = _py_value(value)
+        try:
+            return cls(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(_with_prefix(str(exc), prefix)) from None
+
+    def _check_unknown(self, extra_known: set[str]) -> None:
+        overrides = getattr(self._node, "_parameter_overrides", {}) or {}
+        known = set(self._names) | _ALWAYS_ALLOWED | extra_known
+        for name in overrides:
+            if name in known or name.startswith("qos_overrides."):
+                continue
+            raise ConfigError(spec.unknown_name_message(name, known)
+                              + f" for node '{self._node.get_name()}'")
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        touched: dict[str, dict[str, Any]] = {}
+        for p in params:
+            if p.name not in self._names:
+                continue
+            group, field_name = self._names[p.name]
+            if field_name in self._read_only:
+                return SetParametersResult(successful=False,
+                                           reason=f"parameter '{p.name}' is read-only after start-up")
+            touched.setdefault(group, {})[p.name] = _py_value(p.value)
+        candidates = {}
+        for group, overrides in touched.items():
+            try:
+                candidates[group] = self._build(group, overrides)
+            except ConfigError as exc:
+                self._node.get_logger().warning(f"refused parameter change: {exc}")
+                return SetParametersResult(successful=False, reason=str(exc))
+        for group, value in candidates.items():
+            self.values[group] = value
+            self._node.get_logger().info(f"parameters changed: {', '.join(sorted(touched[group]))}")
+            if self._on_change is not None:
+                self._on_change(group, value)
+        return SetParametersResult(successful=True)
+
+
+def _with_prefix(message: str, prefix: str) -> str:
+    if prefix and "parameter '" in message:
+        return message.replace("parameter '", "parameter '" + prefix, 1)
+    return message
+
+
+def fields_of(instance: Any) -> dict[str, Any]:
+    return {f.name: getattr(instance, f.name) for f in dataclasses.fields(instance)}
+
+
+def exit_on_config_error(node_name: str, exc: Exception) -> None:
+    """Print the one line that names the problem and leave with status 2."""
+    print(f"[{node_name}] configuration error: {exc}", file=sys.stderr, flush=True)

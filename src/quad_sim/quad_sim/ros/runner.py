@@ -1,0 +1,57 @@
+"""The entry point shared by every node: init, spin, clean shutdown.
+
+Follows the shape of ros2/demos ``demo_nodes_py``: ``rclpy.init``, spin,
+``except (KeyboardInterrupt, ExternalShutdownException)``, and in ``finally``
+``destroy_node`` and ``try_shutdown``. A :class:`ConfigError` raised while
+the node is built ends the process with status 2 and one line naming the
+problem; any other exception propagates (status 1 with a traceback).
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable, Optional
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from quad_sim.ros.params import ConfigError
+
+EXIT_CONFIG_ERROR = 2
+
+
+def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
+    """Build the node with ``factory`` and spin it until shutdown; returns the exit status."""
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # e.g. a --params-file that does not exist or does not parse
+        print(f"[{name}] configuration error: {exc}".splitlines()[0], file=sys.stderr, flush=True)
+        return EXIT_CONFIG_ERROR
+    node = None
+    status = 0
+    try:
+        node = factory()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except ConfigError as exc:
+        print(f"[{name}] configuration error: {exc}", file=sys.stderr, flush=True)
+        status = EXIT_CONFIG_ERROR
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, "close", None)
+            if close is not None:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+def main_for(factory: Callable[[], Node], name: str) -> Callable[[Optional[list[str]]], None]:
+    """A console-script ``main(args=None)`` for a node class."""
+    def main(args: Optional[list[str]] = None) -> None:
+        sys.exit(run_node(factory, name, args))
+    return main
