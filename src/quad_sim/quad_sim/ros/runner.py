@@ -45,6 +45,7 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
             close = getattr(node, "close", None)
             if close is not None:
                 close()
+            status = status or getattr(node, "exit_status", 0)
             node.destroy_node()
         rclpy.try_shutdown()
     return status

@@ -1,0 +1,161 @@
+"""What the simulator node does between the physics steps, without ROS.
+
+* :class:`SimSettings`: the node's own parameters (rate, time mode, start pose,
+  command timeout and stale-command policy).
+* :class:`CommandGate`: accepts or rejects rotor commands, keeps the last
+  valid one, and applies the stale-command policy.
+* :class:`PeriodStats`: loop period statistics (percentiles, missed
+  deadlines) for logs and benchmarks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Optional, Sequence
+
+from quad_sim.core.spec import param, validate
+
+TIME_MODES = ("realtime", "lockstep")
+STALE_POLICIES = ("hover", "hold", "min")
+
+
+@dataclasses.dataclass(frozen=True)
+class SimSettings:
+    """Parameters of ``sim_node`` beyond the vehicle's physics."""
+
+    rate_hz: float = param(500.0, unit="Hz", doc="physics step and publishing rate", low=10.0, high=5000.0)
+    substeps: int = param(1, unit="", doc="RK4 substeps per published step", low=1, high=100)
+    time_mode: str = param("realtime", unit="-", doc="realtime: paced by the wall clock; lockstep: "
+                           "the sim publishes /clock and steps when the command for the last "
+                           "sample has arrived", choices=TIME_MODES)
+    lockstep_timeout_s: float = param(1.0, unit="s", doc="lockstep: wall time to wait for a command "
+                                      "before stepping with the last one", low=0.001, high=60.0)
+    lockstep_wait_for_wind: bool = param(False, unit="-", doc="lockstep: also wait for the wind sample "
+                                         "of each step (set when disturbance_node runs in lockstep)")
+    command_timeout_s: float = param(0.5, unit="s", doc="a command older than this is stale",
+                                     low=0.001, high=60.0)
+    stale_command_policy: str = param("hover", unit="-", doc="rotor speeds while the command is stale: "
+                                      "hover (open-loop hover speed), hold (last valid command), "
+                                      "min (minimum speed: the vehicle sinks)", choices=STALE_POLICIES)
+    wind_timeout_s: float = param(0.5, unit="s", doc="wind not heard of for this long is taken as "
+                                  "zero (a dead disturbance node leaves no gust blowing)",
+                                  low=0.001, high=60.0)
+    initial_x_m: float = param(-1.0, unit="m", doc="start position x (world ENU); the paper: -1",
+                               low=-1e4, high=1e4)
+    initial_y_m: float = param(0.0, unit="m", doc="start position y (world ENU)", low=-1e4, high=1e4)
+    initial_z_m: float = param(0.0, unit="m", doc="start altitude (0 = on the ground)", low=0.0, high=1e4)
+    initial_yaw_rad: float = param(0.0, unit="rad", doc="start yaw about world z (ENU)",
+                                   low=-math.pi, high=math.pi)
+    odom_decimation: int = param(10, unit="", doc="publish odom every N-th step (pose and altitude "
+                                 "go out every step)", low=1, high=1000)
+    stats_period_s: float = param(10.0, unit="s", doc="log timing statistics this often (0 = only at exit)",
+                                  low=0.0, high=3600.0)
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @property
+    def dt_s(self) -> float:
+        return 1.0 / self.rate_hz
+
+
+class CommandGate:
+    """The rotor command the physics uses, guarded against bad input.
+
+    A command is accepted only if it has exactly four finite, non-negative
+    speeds; a rejected command leaves the last valid one in force and is
+    counted. Speeds above or below the rotor limits are clamped by the
+    dynamics, not here. When no command was accepted for ``timeout_s`` the
+    policy applies: ``hover`` gives every rotor ``hover_rad_s``, ``hold``
+    keeps the last valid command, ``min`` gives ``min_rad_s``.
+    """
+
+    def __init__(self, *, hover_rad_s: float, min_rad_s: float, timeout_s: float, policy: str) -> None:
+        if policy not in STALE_POLICIES:
+            raise ValueError(f"stale command policy {policy!r} is not one of {STALE_POLICIES}")
+        self.hover_rad_s = hover_rad_s
+        self.min_rad_s = min_rad_s
+        self.timeout_s = timeout_s
+        self.policy = policy
+        self._last: Optional[tuple[float, float, float, float]] = None
+        self._last_time_s = -math.inf
+        self.rejected = 0
+        self.accepted = 0
+
+    def offer(self, speeds: Sequence[float], now_s: float) -> Optional[str]:
+        """Offer a command received at ``now_s``; returns None or why it was rejected."""
+        reason = _command_problem(speeds)
+        if reason is not None:
+            self.rejected += 1
+            return reason
+        self._last = (float(speeds[0]), float(speeds[1]), float(speeds[2]), float(speeds[3]))
+        self._last_time_s = now_s
+        self.accepted += 1
+        return None
+
+    def is_stale(self, now_s: float) -> bool:
+        return self._last is None or now_s - self._last_time_s > self.timeout_s
+
+    def command(self, now_s: float) -> tuple[float, float, float, float]:
+        """The four rotor speeds [rad/s] to apply at ``now_s``."""
+        if not self.is_stale(now_s):
+            return self._last  # type: ignore[return-value]
+        if self.policy == "hold" and self._last is not None:
+            return self._last
+        w = self.min_rad_s if self.policy == "min" else self.hover_rad_s
+        return (w, w, w, w)
+
+
+def _command_problem(speeds: Sequence[float]) -> Optional[str]:
+    if len(speeds) != 4:
+        return f"expected 4 rotor speeds, got {len(speeds)}"
+    for i, w in enumerate(speeds):
+        if not math.isfinite(w):
+            return f"rotor {i + 1} speed is not finite ({w})"
+        if w < 0.0:
+            return f"rotor {i + 1} speed is negative ({w} rad/s)"
+    return None
+
+
+class PeriodStats:
+    """Loop period statistics over a window of samples [s]."""
+
+    def __init__(self, nominal_s: float, window: int = 100_000) -> None:
+        self.nominal_s = nominal_s
+        self._window = window
+        self._periods: list[float] = []
+        self.count = 0
+        self.missed = 0  # periods longer than 1.5 nominal periods
+
+    def add(self, period_s: float) -> None:
+        self.count += 1
+        if period_s > 1.5 * self.nominal_s:
+            self.missed += 1
+        self._periods.append(period_s)
+        if len(self._periods) > self._window:
+            del self._periods[: len(self._periods) - self._window]
+
+    def summary(self) -> dict[str, float]:
+        """Rate and period percentiles of the current window (ms)."""
+        p = sorted(self._periods)
+        if not p:
+            return {"count": 0}
+
+        def pct(q: float) -> float:
+            return p[min(len(p) - 1, int(q * (len(p) - 1) + 0.5))] * 1e3
+
+        mean = sum(p) / len(p)
+        return {"count": self.count, "rate_hz": 1.0 / mean if mean > 0 else math.nan,
+                "p50_ms": pct(0.50), "p99_ms": pct(0.99), "max_ms": p[-1] * 1e3,
+                "missed": self.missed}
+
+    def reset_window(self) -> None:
+        self._periods.clear()
+
+    def text(self) -> str:
+        s = self.summary()
+        if not s.get("count"):
+            return "no steps yet"
+        return (f"{s['count']} steps, rate {s['rate_hz']:.2f} Hz, period p50 {s['p50_ms']:.3f} ms, "
+                f"p99 {s['p99_ms']:.3f} ms, max {s['max_ms']:.3f} ms, missed {s['missed']}")

@@ -1,0 +1,299 @@
+"""sim_node: integrates the quadrotor and publishes its pose and altitude.
+
+Subscribes ``motor_speeds`` (hover_msgs/MotorSpeeds) and ``wind``
+(geometry_msgs/Vector3Stamped, world ENU, m/s); publishes ``pose``
+(geometry_msgs/PoseStamped), ``altitude`` (hover_msgs/Altitude) every step
+and ``odom`` (nav_msgs/Odometry) every ``odom_decimation`` steps.
+
+Time modes (parameter ``time_mode``):
+
+* ``realtime``: a loop thread steps on absolute wall-clock deadlines
+  (t0 + k/rate_hz, so the rate never drifts); samples are stamped
+  ``start + k/rate_hz`` on the ROS clock.
+* ``lockstep``: the sim is the clock. It publishes ``/clock`` and the sample
+  of step k, waits until the command stamped with that sample has arrived
+  (and the wind sample, if ``lockstep_wait_for_wind``) or
+  ``lockstep_timeout_s`` of wall time passed, then steps. Runs as fast as the
+  loop allows and repeats bit for bit.
+
+Bad commands (NaN, inf, negative, wrong length) are rejected, the last valid
+one stays in force, and a throttled warning says why; a command older than
+``command_timeout_s`` is handled by ``stale_command_policy``. If the state
+ever stops being finite the node logs it and exits with status 1 rather than
+publish garbage.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import rclpy.logging
+from geometry_msgs.msg import PoseStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+
+from hover_msgs.msg import Altitude, MotorSpeeds
+from quad_sim.core.dynamics import QuadSim
+from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.core.runtime import CommandGate, PeriodStats, SimSettings
+from quad_sim.ros import topics
+from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
+from quad_sim.ros.params import SpecParameters
+from quad_sim.ros.runner import main_for
+
+_WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
+_CALM = (0.0, 0.0, 0.0)  # wind when none is known [m/s]
+_RESEND_S = 0.1  # lockstep: send the waiting sample again this often [s]
+_WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input [m/s]
+
+
+class SimNode(Node):
+    def __init__(self) -> None:
+        super().__init__("sim_node")
+        self.params = SpecParameters(self, {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
+                                     read_only=("time_mode", "rate_hz"), on_change=self._on_params)
+        self.settings: SimSettings = self.params.values["sim"]
+        self.exit_status = 0
+        self._build_sim(self.params.values["quad"])
+        self._wind = (0.0, 0.0, 0.0)
+        self._wind_time_s = 0.0
+        self._wind_stamp_ns = -1
+        self._cmd_stamp_ns = -1
+        self._inputs_arrived = threading.Event()
+        self._stop = threading.Event()
+        self._start_ns = self.get_clock().now().nanoseconds
+        self.stats = PeriodStats(self.settings.dt_s)
+
+        self._pose_pub = self.create_publisher(PoseStamped, topics.POSE, topics.STREAM_QOS)
+        self._alt_pub = self.create_publisher(Altitude, topics.ALTITUDE, topics.STREAM_QOS)
+        self._odom_pub = self.create_publisher(Odometry, topics.ODOM, topics.STREAM_QOS)
+        self._lockstep = self.settings.time_mode == "lockstep"
+        self._clock_pub = (self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
+                           if self._lockstep else None)
+        self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS)
+        self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.LATCHED_QOS)
+
+        s = self.settings
+        self.get_logger().info(
+            f"{s.time_mode} at {s.rate_hz:g} Hz ({s.substeps} RK4 substep(s)), start at "
+            f"({s.initial_x_m:g}, {s.initial_y_m:g}, {s.initial_z_m:g}) m, hover rotor speed "
+            f"{self._gate.hover_rad_s:.1f} rad/s, stale commands after {s.command_timeout_s:g} s: "
+            f"{s.stale_command_policy}")
+        self._thread = threading.Thread(target=self._loop, name="sim_loop", daemon=True)
+        self._thread.start()
+
+    # ----------------------------------------------------------------- inputs
+    def _build_sim(self, quad: QuadParams) -> None:
+        s = self.settings
+        self.sim = QuadSim(quad)
+        self.sim.reset((s.initial_x_m, s.initial_y_m, s.initial_z_m), s.initial_yaw_rad)
+        self._gate = CommandGate(hover_rad_s=hover_rotor_speed_rad_s(quad),
+                                 min_rad_s=quad.min_rotor_speed_rad_s,
+                                 timeout_s=s.command_timeout_s, policy=s.stale_command_policy)
+
+    def _on_params(self, group: str, value) -> None:
+        if group == "sim":
+            self.settings = value
+            self._gate.timeout_s = value.command_timeout_s
+            self._gate.policy = value.stale_command_policy
+        else:
+            self.get_logger().warning("vehicle parameters changed: they apply after a restart")
+
+    def _on_command(self, msg: MotorSpeeds) -> None:
+        problem = self._gate.offer(msg.rotor_speeds_rad_s, self.sim.time_s)
+        if problem is not None:
+            self.get_logger().warning(f"rejected motor command: {problem}; keeping the last valid one",
+                                      throttle_duration_sec=_WARN_PERIOD_S)
+            return
+        self._cmd_stamp_ns = stamp_to_ns(msg.header.stamp)
+        self._inputs_arrived.set()
+
+    def _on_wind(self, msg: Vector3Stamped) -> None:
+        v = (msg.vector.x, msg.vector.y, msg.vector.z)
+        if not all(math.isfinite(c) and abs(c) <= _WIND_LIMIT_M_S for c in v):
+            self.get_logger().warning(f"rejected wind {v}: components must be finite and within "
+                                      f"+-{_WIND_LIMIT_M_S:g} m/s", throttle_duration_sec=_WARN_PERIOD_S)
+            return
+        self._wind = v
+        self._wind_time_s = self.sim.time_s
+        self._wind_stamp_ns = stamp_to_ns(msg.header.stamp)
+        self._inputs_arrived.set()
+
+    # ------------------------------------------------------------------- loop
+    def _loop(self) -> None:
+        try:
+            if self._lockstep:
+                self._run_lockstep()
+            else:
+                self._run_realtime()
+        except Exception as exc:  # the loop must never die silently
+            self.get_logger().fatal(f"simulation loop failed: {exc!r}")
+            self._fail()
+
+    def _run_realtime(self) -> None:
+        period_ns = int(round(1e9 / self.settings.rate_hz))
+        t0 = time.monotonic_ns()
+        last = t0
+        k = 0
+        next_stats = self.settings.stats_period_s
+        while not self._stop.is_set():
+            self._publish_sample(k)
+            if not self._advance():
+                return
+            k += 1
+            deadline = t0 + k * period_ns
+            delay = deadline - time.monotonic_ns()
+            if delay > 0:
+                time.sleep(delay * 1e-9)
+            elif -delay > 25 * period_ns:
+                # Far behind (the machine stalled): re-anchor instead of a burst of catch-up steps.
+                t0, k = time.monotonic_ns(), 0
+            now = time.monotonic_ns()
+            self.stats.add((now - last) * 1e-9)
+            last = now
+            if next_stats and self.sim.time_s >= next_stats:
+                self.get_logger().info(f"timing: {self.stats.text()}")
+                self.stats.reset_window()
+                next_stats += self.settings.stats_period_s
+
+    def _run_lockstep(self) -> None:
+        last = time.monotonic_ns()
+        k = 0
+        while not self._stop.is_set():
+            stamp_ns = self._wait_for_inputs(k)
+            if stamp_ns is None:
+                return
+            if not self._advance():
+                return
+            k += 1
+            now = time.monotonic_ns()
+            self.stats.add((now - last) * 1e-9)
+            last = now
+
+    def _wait_for_inputs(self, k: int):
+        """Publish sample k and wait for its command; None when stopping.
+
+        The sample is sent again every ``_RESEND_S`` while waiting (a reader
+        that matched late would otherwise never see it). Step 0 waits as long
+        as it takes, so every run starts from the same first command; later
+        steps give up after ``lockstep_timeout_s`` and keep the last command.
+        """
+        started = time.monotonic()
+        warned = False
+        while not self._stop.is_set():
+            self._inputs_arrived.clear()
+            stamp_ns = self._publish_sample(k)
+            resend_at = time.monotonic() + _RESEND_S
+            while time.monotonic() < resend_at:
+                if self._have_inputs_for(stamp_ns):
+                    return stamp_ns
+                self._inputs_arrived.wait(max(0.0, resend_at - time.monotonic()))
+                self._inputs_arrived.clear()
+            if self._have_inputs_for(stamp_ns):
+                return stamp_ns
+            waited = time.monotonic() - started
+            if k == 0:
+                if not warned:
+                    self.get_logger().info("lockstep: waiting for the first motor command")
+                    warned = True
+            elif waited >= self.settings.lockstep_timeout_s:
+                self.get_logger().warning(
+                    f"lockstep: no command for t={self.sim.time_s:.3f} s within "
+                    f"{self.settings.lockstep_timeout_s:g} s; stepping with the last one",
+                    throttle_duration_sec=_WARN_PERIOD_S)
+                return stamp_ns
+        return None
+
+    def _have_inputs_for(self, stamp_ns: int) -> bool:
+        if self._cmd_stamp_ns != stamp_ns:
+            return False
+        return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
+
+    def _advance(self) -> bool:
+        """One physics step with the current inputs; False (and shutdown) if it went bad."""
+        now = self.sim.time_s
+        wind = self._wind if now - self._wind_time_s <= self.settings.wind_timeout_s else _CALM
+        self.sim.step(self._gate.command(now), wind, self.settings.dt_s, self.settings.substeps)
+        if not self.sim.is_finite():
+            self.get_logger().fatal(f"state became non-finite at t={now:.4f} s: {self.sim.state}; stopping")
+            self._fail()
+            return False
+        return True
+
+    def _fail(self) -> None:
+        self.exit_status = 1
+        self._stop.set()
+        self.context.try_shutdown()
+
+    # ---------------------------------------------------------------- publish
+    def _publish_sample(self, k: int) -> int:
+        """Publish the state after k steps; returns its stamp [ns]."""
+        sim = self.sim
+        if self._lockstep:
+            stamp_ns = int(round(sim.time_s * 1e9))
+            self._clock_pub.publish(Clock(clock=ns_to_stamp(stamp_ns)))
+        else:
+            stamp_ns = self._start_ns + int(round(sim.time_s * 1e9))
+        stamp = ns_to_stamp(stamp_ns)
+        x, y, z = sim.position_enu_m
+        qx, qy, qz, qw = sim.orientation_enu_xyzw
+
+        pose = PoseStamped()
+        pose.header.stamp = stamp
+        pose.header.frame_id = topics.WORLD_FRAME
+        p, q = pose.pose.position, pose.pose.orientation
+        p.x, p.y, p.z = x, y, z
+        q.x, q.y, q.z, q.w = qx, qy, qz, qw
+        self._pose_pub.publish(pose)
+
+        alt = Altitude()
+        alt.header = pose.header
+        alt.altitude_m = sim.altitude_m
+        alt.vertical_velocity_m_s = sim.vertical_velocity_m_s
+        self._alt_pub.publish(alt)
+
+        if k % self.settings.odom_decimation == 0:
+            odom = Odometry()
+            odom.header = pose.header
+            odom.child_frame_id = topics.BODY_FRAME
+            odom.pose.pose = pose.pose
+            tw = odom.twist.twist
+            # Odometry twist is in the child (body FLU) frame.
+            tw.linear.x, tw.linear.y, tw.linear.z = _world_to_body(sim.velocity_enu_m_s, (qx, qy, qz, qw))
+            tw.angular.x, tw.angular.y, tw.angular.z = sim.body_rates_flu_rad_s
+            self._odom_pub.publish(odom)
+        return stamp_ns
+
+    def close(self) -> None:
+        """Stop the loop and log the timing summary (called by the runner)."""
+        self._stop.set()
+        self._inputs_arrived.set()
+        self._thread.join(timeout=2.0)
+        # The context may be shut down already (Ctrl-C): log to the console only.
+        rclpy.logging.get_logger(self.get_name()).info(
+            f"stopped at t={self.sim.time_s:.3f} s, altitude {self.sim.altitude_m:.3f} m; "
+            f"commands accepted {self._gate.accepted}, rejected {self._gate.rejected}; "
+            f"timing: {self.stats.text()}")
+
+
+def _world_to_body(v, q):
+    """Rotate a world vector into the body frame of unit quaternion q = (x, y, z, w)."""
+    x, y, z, w = q
+    # v_body = R^T v with R from q; use the conjugate rotation.
+    vx, vy, vz = v
+    # t = 2 * cross(-q_vec, v)
+    tx = 2.0 * (-y * vz + z * vy)
+    ty = 2.0 * (-z * vx + x * vz)
+    tz = 2.0 * (-x * vy + y * vx)
+    return (vx + w * tx + (-y * tz + z * ty),
+            vy + w * ty + (-z * tx + x * tz),
+            vz + w * tz + (-x * ty + y * tx))
+
+
+main = main_for(SimNode, "sim_node")
+
+if __name__ == "__main__":
+    main()
