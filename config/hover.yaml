@@ -55,3 +55,34 @@ disturbance_node:
     default_gust_shape: constant   # constant | one_minus_cosine
     schedule_enabled: false        # the hover_8m_gust scenario turns this on
     schedule_start_s: 15.0         # the paper: t = 15 s
+
+controller_node:
+  ros__parameters:
+    controller: fuzzy_pd           # fuzzy_pd (the paper's) | pd | pid
+    target_altitude_m: 8.0         # the altitude_setpoint topic changes it at run time
+    max_altitude_m: 100.0
+    altitude_timeout_s: 0.2        # failsafe after this long without altitude
+    failsafe_margin_rad_s: 20.0    # failsafe rotor speed = hover - margin: a slow descent
+    watchdog_rate_hz: 50.0
+    publish_state: true
+    fuzzy_pd:
+      # The paper's two SISO Mamdani parts, rules NS->NS, Z->Z, PS->PS.
+      # Sets: NS = down_linear, Z = triangle, PS = up_linear over each universe;
+      # optional *_points lists [p0, p1, p2] move the breakpoints (default:
+      # [-range, 0, +range]). README "Fuzzy PD: our choices" explains each value.
+      error_range_m: 15.0          # the paper: e in [-15, 15] m
+      p_output_range_rad_s: 1000.0 # S; the D output is half of it (the paper)
+      error_rate_range_m_s: 5.0    # dz: the paper leaves it open; 5 gives ~0.92 damping
+      d_output_range_rad_s: 500.0  # the paper: [-500, 500]
+      defuzz: height               # height (linear map) | centroid (literal Mamdani)
+      rate_cutoff_hz: 10.0
+    pd:
+      preset: loop_shaping         # loop_shaping (the paper's comparator) | corke | custom
+      rate_cutoff_hz: 10.0
+    pid:
+      kp_rad_s_per_m: 66.667
+      ki_rad_s2_per_m: 5.0
+      kd_rad_per_m: 100.0
+      integral_zone_m: 0.25
+      integral_limit_rad_s: 150.0
+      rate_cutoff_hz: 10.0

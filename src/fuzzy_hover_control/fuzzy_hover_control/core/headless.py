@@ -1,0 +1,141 @@
+"""Fly a scenario in one process, without DDS: deterministic and fast.
+
+The loop does, step for step, what the three nodes do in lockstep mode:
+
+1. the sim publishes the sample of step k, stamped ``t_k`` (nanoseconds);
+2. the controller answers it with ``update(t_k, z_k, setpoint)``;
+3. the disturbance node answers ``/clock`` with the wind at ``t_k``;
+4. the sim integrates one step with that command and that wind.
+
+Times are converted exactly as the nodes convert them (nanosecond stamps),
+so a lockstep ROS run of the same scenario gives the same numbers.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+from quad_sim.core.dynamics import QuadSim
+from quad_sim.core.params import QuadParams
+from quad_sim.core.wind import GustLimits, WindField, make_gust
+
+from .metrics import DisturbanceMetrics, StepMetrics, disturbance_metrics, step_metrics
+from .scenario import Scenario
+
+
+@dataclasses.dataclass
+class Trace:
+    """Samples of one run, one row per step k (arrays of shape (n,))."""
+
+    t_s: np.ndarray              # sample time [s]
+    altitude_m: np.ndarray       # altitude of sample k [m]
+    vertical_velocity_m_s: np.ndarray
+    setpoint_m: np.ndarray
+    command_rad_s: np.ndarray    # common rotor command answering sample k [rad/s]
+    wind_z_m_s: np.ndarray       # vertical wind applied over step k [m/s]
+    p_part_rad_s: np.ndarray
+    d_part_rad_s: np.ndarray
+    i_part_rad_s: np.ndarray
+    saturated: np.ndarray        # bool
+    wall_time_s: float = 0.0     # wall time the loop took [s]
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return float(self.t_s[-1] / self.wall_time_s) if self.wall_time_s > 0 else float("inf")
+
+
+def stamp_ns(t_s: float) -> int:
+    """The stamp [ns] the sim node gives a sample at sim time ``t_s``."""
+    return int(round(t_s * 1e9))
+
+
+def stamp_seconds(ns: int) -> float:
+    """Seconds of a stamp as ``quad_sim.ros.convert.stamp_to_s`` computes them."""
+    return ns // 1_000_000_000 + (ns % 1_000_000_000) * 1e-9
+
+
+def scenario_wind(scenario: Scenario, limits: Optional[GustLimits] = None) -> WindField:
+    """The scenario's gust as the disturbance node schedules it."""
+    field = WindField(limits)
+    g = scenario.gust
+    if g is not None:
+        field.add(make_gust(g.speed_m_s, g.duration_s, g.shape, start_delay_s=g.start_s,
+                            now_s=0.0, limits=field.limits))
+    return field
+
+
+def fly(scenario: Scenario, controller, quad: Optional[QuadParams] = None, *,
+        dt_s: float = 0.002, substeps: int = 1,
+        progress: Optional[Callable[[float, float], None]] = None) -> Trace:
+    """Run ``scenario`` with ``controller`` (``update``/``reset`` interface).
+
+    Args:
+        scenario: what to fly.
+        controller: an altitude controller (see :mod:`.controllers`).
+        quad: vehicle parameters (default: the paper's).
+        dt_s: step [s] (the sim's 1 / rate_hz).
+        substeps: RK4 substeps per step.
+        progress: called as ``progress(t_s, altitude_m)`` about once per
+            simulated second.
+    """
+    quad = quad if quad is not None else QuadParams()
+    sim = QuadSim(quad)
+    x, y, z = scenario.initial_position_m
+    sim.reset((x, y, z), 0.0)
+    field = scenario_wind(scenario)
+    controller.reset()
+    n = int(round(scenario.duration_s / dt_s)) + 1
+    cols = {name: np.empty(n) for name in ("t", "z", "vz", "sp", "w", "wind", "p", "d", "i")}
+    sat = np.zeros(n, dtype=bool)
+    sp = scenario.setpoint_m
+    every = max(1, int(round(1.0 / dt_s)))
+    start = time.perf_counter()
+    for k in range(n):
+        ns = stamp_ns(sim.time_s)
+        t = stamp_seconds(ns)
+        alt = sim.altitude_m
+        out = controller.update(t, alt, sp)
+        wind = field.velocity_at(ns * 1e-9)
+        w = out.rotor_speed_rad_s
+        row = (t, alt, sim.vertical_velocity_m_s, sp, w, wind[2],
+               out.p_part_rad_s, out.d_part_rad_s, out.i_part_rad_s)
+        for name, value in zip(cols, row):
+            cols[name][k] = value
+        sat[k] = out.saturated
+        if progress is not None and k % every == 0:
+            progress(t, alt)
+        if k < n - 1:
+            sim.step((w, w, w, w), wind, dt_s, substeps)
+    wall = time.perf_counter() - start
+    return Trace(cols["t"], cols["z"], cols["vz"], cols["sp"], cols["w"], cols["wind"],
+                 cols["p"], cols["d"], cols["i"], sat, wall)
+
+
+@dataclasses.dataclass(frozen=True)
+class RunMetrics:
+    """The numbers of a run: step response to the setpoint, and gust rejection."""
+
+    step: StepMetrics
+    gust: Optional[DisturbanceMetrics]
+
+
+def evaluate(trace: Trace, scenario: Scenario, *, settle_band: float = 0.02) -> RunMetrics:
+    """Step metrics up to the gust (or the end), gust metrics after it."""
+    t, z = trace.t_s, trace.altitude_m
+    g = scenario.gust
+    end = g.start_s if g is not None else t[-1]
+    keep = t <= end
+    step = step_metrics(t[keep], z[keep], initial=scenario.initial_altitude_m,
+                        setpoint=scenario.setpoint_m, settle_band=settle_band)
+    gust = None
+    if g is not None:
+        band = settle_band * abs(scenario.setpoint_m - scenario.initial_altitude_m)
+        gust = disturbance_metrics(t, z, setpoint=scenario.setpoint_m,
+                                   disturbance_start_s=g.start_s,
+                                   disturbance_end_s=min(g.end_s, t[-1]), band_m=band)
+    return RunMetrics(step, gust)

@@ -1,0 +1,128 @@
+"""The controller node's logic without ROS: setpoint checks and the failsafe.
+
+:class:`AltitudeSupervisor` wraps an altitude controller
+(:mod:`.controllers`) and decides, for every altitude sample and every
+watchdog tick, which command goes out:
+
+* ``idle``: no sample yet; nothing is sent.
+* ``control``: a fresh, finite sample: the controller's command.
+* ``failsafe``: the sample is non-finite, or no sample arrived for
+  ``altitude_timeout_s``: every rotor gets ``hover - failsafe_margin_rad_s``
+  (clamped to the rotor limits), a slow descent that the ground ends. The
+  controller's history is reset on entry, so the first fresh sample after
+  recovery starts a clean rate estimate; control resumes with it.
+
+Each change of mode is reported once (``Decision.mode_changed``), so the
+node logs it once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import NamedTuple, Optional
+
+from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.core.spec import param, validate
+
+from .controllers import CONTROLLER_KINDS, ControlOutput
+
+MODES = ("idle", "control", "failsafe")
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerSettings:
+    """Parameters of ``controller_node`` beyond the controllers' own gains/sets."""
+
+    controller: str = param("fuzzy_pd", unit="-", doc="altitude controller in use",
+                            choices=CONTROLLER_KINDS)
+    target_altitude_m: float = param(8.0, unit="m", doc="altitude setpoint at start "
+                                     "(the altitude_setpoint topic changes it)", low=0.0, high=1e4)
+    max_altitude_m: float = param(100.0, unit="m", doc="setpoints above this are refused",
+                                  low=0.1, high=1e4)
+    altitude_timeout_s: float = param(0.2, unit="s", doc="altitude older than this (wall clock) "
+                                      "triggers the failsafe", low=0.005, high=60.0)
+    failsafe_margin_rad_s: float = param(20.0, unit="rad/s", doc="failsafe rotor speed is hover "
+                                         "minus this (a slow descent)", low=0.0, high=1000.0)
+    watchdog_rate_hz: float = param(50.0, unit="Hz", doc="staleness check, and failsafe command "
+                                    "rate while the altitude is stale", low=1.0, high=1000.0)
+    publish_state: bool = param(True, unit="-", doc="publish controller_state with every command")
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if self.target_altitude_m > self.max_altitude_m:
+            raise ValueError(f"parameter 'target_altitude_m' = {self.target_altitude_m!r} is above "
+                             f"'max_altitude_m' = {self.max_altitude_m!r}")
+
+
+class Decision(NamedTuple):
+    """What to send: the controller output and the mode it was made in."""
+
+    output: ControlOutput
+    mode: str
+    mode_changed: bool
+    reason: str  # why the mode changed ('' when it did not)
+
+
+class AltitudeSupervisor:
+    """Feeds a controller, watches its input, and falls back to a safe command.
+
+    Args:
+        controller: an object with ``update(t_s, altitude_m, setpoint_m) ->
+            ControlOutput`` and ``reset()``.
+        settings: :class:`ControllerSettings`.
+        quad: the vehicle (hover speed and rotor limits of the failsafe).
+    """
+
+    def __init__(self, controller, settings: ControllerSettings, quad: QuadParams) -> None:
+        self.controller = controller
+        self.settings = settings
+        self.setpoint_m = settings.target_altitude_m
+        w = hover_rotor_speed_rad_s(quad) - settings.failsafe_margin_rad_s
+        w = min(max(w, quad.min_rotor_speed_rad_s), quad.max_rotor_speed_rad_s)
+        self.failsafe_output = ControlOutput(w, 0.0, 0.0, 0.0, 0.0, 0.0, False, False)
+        self.mode = "idle"  # until the first sample: nothing to control on yet
+        self._last_fresh_s = -math.inf
+        self.last_altitude_m = 0.0  # last finite altitude seen [m] (for the state message)
+
+    def set_setpoint(self, setpoint_m: float) -> Optional[str]:
+        """Accept a new setpoint [m]; returns why it was refused, or None."""
+        limit = self.settings.max_altitude_m
+        if not math.isfinite(setpoint_m) or not 0.0 <= setpoint_m <= limit:
+            return f"setpoint {setpoint_m!r} m is outside [0, {limit:g}] m (max_altitude_m)"
+        self.setpoint_m = float(setpoint_m)
+        return None
+
+    def on_altitude(self, stamp_s: float, altitude_m: float, now_s: float) -> Decision:
+        """A sample stamped ``stamp_s`` arrived at ``now_s`` (watchdog clock)."""
+        if not (math.isfinite(stamp_s) and math.isfinite(altitude_m)):
+            return self._enter("failsafe", f"non-finite altitude sample ({altitude_m!r} m at "
+                                           f"stamp {stamp_s!r} s)")
+        self._last_fresh_s = now_s
+        self.last_altitude_m = float(altitude_m)
+        out = self.controller.update(stamp_s, altitude_m, self.setpoint_m)
+        if not out.valid:
+            return self._enter("failsafe", "controller rejected the sample")
+        changed = self.mode != "control"
+        reason = ""
+        if changed:
+            reason = "first altitude sample" if self.mode == "idle" else "fresh altitude again"
+            self.mode = "control"
+        return Decision(out, "control", changed, reason)
+
+    def on_tick(self, now_s: float) -> Optional[Decision]:
+        """Watchdog: the failsafe decision if the altitude is stale, else None."""
+        age = now_s - self._last_fresh_s
+        if age <= self.settings.altitude_timeout_s:
+            return None
+        if self.mode == "idle":
+            return None  # never had altitude: nothing to fail from yet
+        return self._enter("failsafe", f"no altitude for {age:.3f} s "
+                                       f"(altitude_timeout_s = {self.settings.altitude_timeout_s:g})")
+
+    def _enter(self, mode: str, reason: str) -> Decision:
+        changed = self.mode != mode
+        if changed:
+            self.controller.reset()
+            self.mode = mode
+        return Decision(self.failsafe_output, mode, changed, reason if changed else "")

@@ -1,0 +1,126 @@
+"""controller_node: altitude in, four rotor speeds out.
+
+Subscribes ``altitude`` (hover_msgs/Altitude) and ``altitude_setpoint``
+(std_msgs/Float64, m); publishes one ``motor_speeds`` command
+(hover_msgs/MotorSpeeds, stamped with the answered sample's stamp) per
+altitude sample, and ``controller_state`` (hover_msgs/ControllerState) with
+it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
+``pid``; their sets and gains live under ``fuzzy_pd.*``, ``pd.*``,
+``pid.*``. The failsafe (stale or non-finite altitude) is described in
+:mod:`fuzzy_hover_control.core.supervisor`.
+"""
+
+from __future__ import annotations
+
+import time
+
+import rclpy.logging
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_msgs.msg import Float64
+
+from fuzzy_hover_control.core.controllers import (FuzzyPDParams, PDParams, PIDParams,
+                                                  make_controller)
+from fuzzy_hover_control.core.supervisor import AltitudeSupervisor, ControllerSettings, Decision
+from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
+from quad_sim.core.params import QuadParams
+from quad_sim.ros import topics
+from quad_sim.ros.convert import stamp_to_s
+from quad_sim.ros.params import SpecParameters
+from quad_sim.ros.runner import main_for
+
+GAIN_GROUPS = {"fuzzy_pd": (FuzzyPDParams, "fuzzy_pd."), "pd": (PDParams, "pd."),
+               "pid": (PIDParams, "pid.")}
+
+
+class ControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("controller_node")
+        groups = {"quad": (QuadParams, ""), "settings": (ControllerSettings, ""), **GAIN_GROUPS}
+        self.params = SpecParameters(self, groups, on_change=lambda *_: self._build())
+        self._build()
+        self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_QOS)
+        self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
+                                                topics.STREAM_QOS)
+        self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
+        self.create_subscription(Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint,
+                                 topics.LATCHED_QOS)
+        # The watchdog runs on the wall clock: with use_sim_time a dead sim also stops sim time.
+        self.create_timer(1.0 / self.sup.settings.watchdog_rate_hz, self._on_watchdog,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _build(self) -> None:
+        """(Re)build the controller from the parameters; keeps the current setpoint."""
+        v = self.params.values
+        settings: ControllerSettings = v["settings"]
+        old = getattr(self, "sup", None)
+        controller = make_controller(settings.controller, v[settings.controller], v["quad"])
+        self.sup = AltitudeSupervisor(controller, settings, v["quad"])
+        if old is not None:
+            self.sup.set_setpoint(old.setpoint_m)
+        self.get_logger().info(
+            f"{settings.controller} controller, setpoint {self.sup.setpoint_m:g} m, hover "
+            f"{controller.hover_rad_s:.1f} rad/s, rotor limits [{controller.min_rad_s:g}, "
+            f"{controller.max_rad_s:g}] rad/s, failsafe {self.sup.failsafe_output.rotor_speed_rad_s:.1f} "
+            f"rad/s after {settings.altitude_timeout_s:g} s without altitude")
+
+    # -------------------------------------------------------------- callbacks
+    def _on_altitude(self, msg: Altitude) -> None:
+        decision = self.sup.on_altitude(stamp_to_s(msg.header.stamp), msg.altitude_m, time.monotonic())
+        self._send(decision, msg.header.stamp)
+
+    def _on_watchdog(self) -> None:
+        decision = self.sup.on_tick(time.monotonic())
+        if decision is not None:
+            self._send(decision, self.get_clock().now().to_msg())
+
+    def _on_setpoint(self, msg: Float64) -> None:
+        problem = self.sup.set_setpoint(msg.data)
+        if problem is None:
+            self.get_logger().info(f"new setpoint {msg.data:g} m")
+        else:
+            self.get_logger().warning(f"refused setpoint: {problem}; keeping {self.sup.setpoint_m:g} m")
+
+    # ---------------------------------------------------------------- publish
+    def _send(self, d: Decision, stamp) -> None:
+        if d.mode_changed:
+            log = self.get_logger().warning if d.mode == "failsafe" else self.get_logger().info
+            log(f"mode {d.mode}: {d.reason}")
+        out = d.output
+        cmd = MotorSpeeds()
+        cmd.header.stamp = stamp
+        cmd.header.frame_id = topics.BODY_FRAME
+        cmd.rotor_speeds_rad_s = [out.rotor_speed_rad_s] * 4
+        self._cmd_pub.publish(cmd)
+        if self.sup.settings.publish_state:
+            self._state_pub.publish(state_message(d, stamp, self.sup))
+
+    def close(self) -> None:
+        rclpy.logging.get_logger(self.get_name()).info(f"stopped in mode {self.sup.mode}")
+
+
+def state_message(d: Decision, stamp, sup: AltitudeSupervisor) -> ControllerState:
+    """The ControllerState message of one decision."""
+    out = d.output
+    m = ControllerState()
+    m.header.stamp = stamp
+    m.header.frame_id = topics.WORLD_FRAME
+    m.controller = sup.settings.controller
+    m.mode = d.mode
+    m.setpoint_m = sup.setpoint_m
+    m.altitude_m = sup.last_altitude_m
+    m.error_m = out.error_m
+    m.error_rate_m_s = out.error_rate_m_s
+    m.p_part_rad_s = out.p_part_rad_s
+    m.d_part_rad_s = out.d_part_rad_s
+    m.i_part_rad_s = out.i_part_rad_s
+    m.hover_speed_rad_s = sup.controller.hover_rad_s
+    m.command_rad_s = out.rotor_speed_rad_s
+    m.saturated = out.saturated
+    return m
+
+
+main = main_for(ControllerNode, "controller_node")
+
+if __name__ == "__main__":
+    main()
