@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import time
 
-import rclpy.logging
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Float64
@@ -96,7 +95,7 @@ class ControllerNode(Node):
             self._state_pub.publish(state_message(d, stamp, self.sup))
 
     def close(self) -> None:
-        rclpy.logging.get_logger(self.get_name()).info(f"stopped in mode {self.sup.mode}")
+        self.get_logger().info(f"stopped in mode {self.sup.mode}")
 
 
 def state_message(d: Decision, stamp, sup: AltitudeSupervisor) -> ControllerState:

@@ -2,39 +2,52 @@
 
 Follows the shape of ros2/demos ``demo_nodes_py``: ``rclpy.init``, spin,
 ``except (KeyboardInterrupt, ExternalShutdownException)``, and in ``finally``
-``destroy_node`` and ``try_shutdown``. A :class:`ConfigError` raised while
+``destroy_node`` and ``try_shutdown``. One difference: SIGINT and SIGTERM
+raise KeyboardInterrupt instead of shutting the context down from the signal
+handler, so a node's ``close()`` still runs with a live context (the
+disturbance node uses it to send a last zero wind). A :class:`ConfigError` raised while
 the node is built ends the process with status 2 and one line naming the
 problem; any other exception propagates (status 1 with a traceback).
 """
 
 from __future__ import annotations
 
+import signal
 import sys
 from typing import Callable, Optional
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from quad_sim.ros.params import ConfigError
 
 EXIT_CONFIG_ERROR = 2
+_SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
 
 
 def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
     """Build the node with ``factory`` and spin it until shutdown; returns the exit status."""
     try:
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # e.g. a --params-file that does not exist or does not parse
         print(f"[{name}] configuration error: {exc}".splitlines()[0], file=sys.stderr, flush=True)
         return EXIT_CONFIG_ERROR
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     node = None
     status = 0
     try:
         node = factory()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        executor.spin()
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=_SPIN_PERIOD_S)
     except ConfigError as exc:
         print(f"[{name}] configuration error: {exc}", file=sys.stderr, flush=True)
         status = EXIT_CONFIG_ERROR
