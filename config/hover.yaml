@@ -1,5 +1,6 @@
 # Parameters of the fuzzy hover workspace: the defaults users edit.
 # Every node reads this file:  <node> --ros-args --params-file config/hover.yaml
+# Sections are keyed /**/<node> so they apply in any namespace (--vehicles).
 # Units are in the names (SI); ranges and meanings: README "Parameters", or
 # `ros2 param describe /sim_node <name>` on a running node.
 
@@ -25,7 +26,7 @@
     drag_area_z_m2: 0.342
     ground_contact: true
 
-sim_node:
+/**/sim_node:
   ros__parameters:
     rate_hz: 500.0
     substeps: 1
@@ -42,7 +43,7 @@ sim_node:
     odom_decimation: 10
     stats_period_s: 10.0
 
-disturbance_node:
+/**/disturbance_node:
   ros__parameters:
     publish_rate_hz: 50.0
     publish_on_clock: false        # true in lockstep (one wind sample per /clock tick)
@@ -56,7 +57,7 @@ disturbance_node:
     schedule_enabled: false        # the hover_8m_gust scenario turns this on
     schedule_start_s: 15.0         # the paper: t = 15 s
 
-controller_node:
+/**/controller_node:
   ros__parameters:
     controller: fuzzy_pd           # fuzzy_pd (the paper's) | pd | pid
     target_altitude_m: 8.0         # the altitude_setpoint topic changes it at run time

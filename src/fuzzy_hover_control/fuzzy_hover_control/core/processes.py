@@ -1,0 +1,100 @@
+"""Child processes of the bringup: start, prefix their output, watch, stop.
+
+Plain ``subprocess``; no ROS. Each child runs in its own process group so a
+stop reaches everything it started. Output lines are forwarded with a
+``[name]`` prefix by one reader thread per child.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from typing import Callable, Optional, TextIO
+
+
+class Child:
+    """One running executable whose output is forwarded line by line."""
+
+    def __init__(self, name: str, cmd: list[str], env: dict[str, str], *,
+                 sink: Optional[TextIO] = None, echo: Callable[[str], bool] = lambda line: True) -> None:
+        self.name = name
+        self.cmd = cmd
+        self.proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True, text=True,
+                                     bufsize=1)
+        self.lines: list[str] = []
+        self._sink = sink if sink is not None else sys.stdout
+        self._echo = echo
+        self._reader = threading.Thread(target=self._forward, name=f"log-{name}", daemon=True)
+        self._reader.start()
+
+    def _forward(self) -> None:
+        assert self.proc.stdout is not None  # created with stdout=PIPE
+        for line in self.proc.stdout:
+            line = line.rstrip("\n")
+            self.lines.append(line)
+            if self._echo(line):
+                print(f"[{self.name}] {line}", file=self._sink, flush=True)
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def poll(self) -> Optional[int]:
+        return self.proc.poll()
+
+    def send(self, sig: int) -> None:
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+
+    def join_output(self, timeout_s: float = 1.0) -> None:
+        self._reader.join(timeout=timeout_s)
+
+
+class ProcessGroup:
+    """Several children that live and die together."""
+
+    def __init__(self) -> None:
+        self.children: list[Child] = []
+
+    def start(self, name: str, cmd: list[str], env: dict[str, str], **kw) -> Child:
+        child = Child(name, cmd, env, **kw)
+        self.children.append(child)
+        return child
+
+    def first_exited(self) -> Optional[Child]:
+        """The first child that is no longer running, or None."""
+        for c in self.children:
+            if c.poll() is not None:
+                return c
+        return None
+
+    def stop(self, timeout_s: float = 1.5) -> dict[str, Optional[int]]:
+        """SIGINT to all, SIGKILL to those still running after ``timeout_s``.
+
+        Returns each child's exit status. Finishes within about ``timeout_s``
+        plus a few tenths of a second.
+        """
+        for c in self.children:
+            c.send(signal.SIGINT)
+        deadline = time.monotonic() + timeout_s
+        for c in self.children:
+            remaining = max(0.0, deadline - time.monotonic())
+            try:
+                c.proc.wait(timeout=remaining)
+            except subprocess.TimeoutExpired:
+                c.send(signal.SIGKILL)
+        for c in self.children:
+            try:
+                c.proc.wait(timeout=1.0)
+            except subprocess.TimeoutExpired:
+                pass
+            c.join_output(0.5)
+        return {c.name: c.proc.returncode for c in self.children}
