@@ -1,0 +1,352 @@
+"""hover_bringup: start the three nodes, fly a scenario, report it.
+
+Instead of ``ros2 launch`` (not on PyPI): ``sim_node``, ``disturbance_node``
+and ``controller_node`` run as child processes with
+``--ros-args --params-file config/hover.yaml --params-file <overrides>``,
+where the overrides come from the scenario and the options below. Their logs
+are forwarded with a ``[node]`` prefix. If a child exits, the others are
+stopped and the bringup exits non-zero naming it; Ctrl-C or SIGTERM stops all
+of them within 2 s.
+
+``--headless`` flies the same scenario in this process on the cores (no DDS):
+the same dynamics and controller code, step for step what lockstep does.
+
+Examples::
+
+    hover_bringup                                   # hover_8m_gust, fuzzy_pd, real time
+    hover_bringup --scenario step_1m --controller all --lockstep --plot
+    hover_bringup --headless --controller all --plot
+    hover_bringup --vehicles 3 --duration 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import math
+import os
+import shutil
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Optional
+
+import yaml
+
+from fuzzy_hover_control.core.controllers import CONTROLLER_KINDS, make_controller
+from fuzzy_hover_control.core.headless import Trace, evaluate, fly
+from fuzzy_hover_control.core.processes import ProcessGroup
+from fuzzy_hover_control.core.report import table
+from fuzzy_hover_control.core.scenario import Scenario, load_scenario
+from quad_sim.core import spec
+from quad_sim.core.params import QuadParams
+
+EXIT_CHILD_FAILED = 3
+EXIT_INTERRUPTED = 130
+_NODES = ("sim_node", "disturbance_node", "controller_node")
+_START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
+_STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
+
+
+def find_config_dir() -> Path:
+    """config/ of the checkout we run from, else the installed copy."""
+    for base in (Path.cwd(), *Path(__file__).resolve().parents):
+        if (base / "config" / "hover.yaml").is_file():
+            return base / "config"
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory("fuzzy_hover_control")) / "config"
+
+
+def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="hover_bringup", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("Examples::")[1])
+    ap.add_argument("--scenario", default="hover_8m_gust",
+                    help="name in config/scenarios/ or a path (default: %(default)s)")
+    ap.add_argument("--controller", default="fuzzy_pd", choices=(*CONTROLLER_KINDS, "all"),
+                    help="controller to fly; 'all' flies each in turn (default: %(default)s)")
+    ap.add_argument("--duration", type=float, help="override the scenario's duration [s]")
+    ap.add_argument("--lockstep", action="store_true",
+                    help="the sim is the clock and waits for every command: repeatable, as fast as the loop runs")
+    ap.add_argument("--namespace", default="", help="namespace of the vehicle (e.g. quad1)")
+    ap.add_argument("--vehicles", type=int, default=1,
+                    help="fly N vehicles, each in its own namespace quad1..quadN")
+    ap.add_argument("--record", nargs="?", const="", metavar="MCAP",
+                    help="record every topic to an MCAP file (default: <out>/run.mcap)")
+    ap.add_argument("--plot", action="store_true", help="write the Figure 8 style PNG")
+    ap.add_argument("--headless", action="store_true", help="fly on the cores in this process, no DDS")
+    ap.add_argument("--params-file", type=Path, help="parameter YAML (default: config/hover.yaml)")
+    ap.add_argument("--out", type=Path, help="output folder (default: runs/<scenario>-<time>)")
+    ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
+    args = ap.parse_args(argv)
+    if args.vehicles < 1 or args.vehicles > 32:
+        ap.error(f"--vehicles {args.vehicles}: allowed 1..32")
+    if args.namespace and args.vehicles > 1:
+        ap.error("--namespace and --vehicles N > 1 exclude each other")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        ap.error(f"--duration {args.duration}: must be a positive number of seconds")
+    return args
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def say(msg: str) -> None:
+    print(f"[hover_bringup] {msg}", flush=True)
+
+
+# ---------------------------------------------------------------- parameters
+def _vehicle_params(params_file: Path) -> QuadParams:
+    """The vehicle section (/**) of the params file, for the headless runs and reports."""
+    data = yaml.safe_load(params_file.read_text()) or {}
+    section = (data.get("/**") or {}).get("ros__parameters", {})
+    names = spec.specs(QuadParams)
+    return spec.from_mapping(QuadParams, {k: v for k, v in section.items() if k in names})
+
+
+def _controller_section(params_file: Path) -> dict:
+    data = yaml.safe_load(params_file.read_text()) or {}
+    return (data.get("/**/controller_node") or {}).get("ros__parameters", {})
+
+
+def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
+    """The parameter file the scenario and options add on top of hover.yaml."""
+    g = scenario.gust
+    out = {"/**": {"ros__parameters": {"use_sim_time": True}}}
+    for i, ns in enumerate(namespaces):
+        x, y, z = scenario.initial_position_m
+        prefix = f"/{ns}" if ns else ""
+        out[f"{prefix}/sim_node"] = {"ros__parameters": {
+            "use_sim_time": False,  # the sim is the clock
+            "time_mode": "lockstep" if lockstep else "realtime",
+            "lockstep_wait_for_wind": bool(lockstep),
+            "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}}
+        out[f"{prefix}/controller_node"] = {"ros__parameters": {
+            "controller": kind, "target_altitude_m": float(scenario.setpoint_m)}}
+        dist = {"publish_on_clock": bool(lockstep), "schedule_enabled": g is not None}
+        if g is not None:
+            dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
+                         "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
+        out[f"{prefix}/disturbance_node"] = {"ros__parameters": dist}
+    return out
+
+
+# --------------------------------------------------------------------- runs
+def fly_headless(scenario: Scenario, kind: str, quad: QuadParams, gains: dict) -> Trace:
+    controller = make_controller(kind, gains.get(kind, {}), quad)
+    last = [-1.0]
+
+    def progress(t_s: float, z_m: float) -> None:
+        if t_s - last[0] >= 5.0:
+            last[0] = t_s
+            say(f"{kind}: t = {t_s:5.1f} s  altitude {z_m:6.3f} m")
+
+    return fly(scenario, controller, quad, progress=progress)
+
+
+def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file: Path,
+            out_dir: Path, namespaces: list[str]) -> dict[str, Trace]:
+    """Start the nodes, follow the run until the scenario's end, stop them."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from fuzzy_hover_control.recorder import RunMonitor
+
+    overrides = out_dir / f"params-{kind}.yaml"
+    overrides.write_text(yaml.safe_dump(node_overrides(scenario, kind, namespaces, args.lockstep),
+                                        sort_keys=False))
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    mcap = None
+    if args.record is not None:
+        mcap = Path(args.record) if args.record else out_dir / f"run-{kind}.mcap"
+    rclpy.init()
+    monitor = RunMonitor(namespaces, mcap, record_clock=args.lockstep)
+    executor = SingleThreadedExecutor()
+    executor.add_node(monitor)
+    group = ProcessGroup()
+    echo = (lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet else (lambda line: True)
+    failed: Optional[str] = None
+    try:
+        failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,
+                                   overrides, env, echo, namespaces)
+    finally:
+        statuses = group.stop()
+        monitor.close()
+        counts = dict(monitor.counts)
+        executor.shutdown()
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+    if failed:
+        say(f"error: {failed} exited (status {statuses.get(failed)}); stopped the others")
+        raise SystemExit(EXIT_CHILD_FAILED)
+    if mcap is not None:
+        say(f"recorded {sum(counts.values())} messages on {len(counts)} topics to {mcap}")
+    return {ns or "/": _trace(monitor, ns, scenario) for ns in namespaces}
+
+
+def _start_and_follow(executor, monitor, group, scenario, kind, args, params_file, overrides,
+                      env, echo, namespaces) -> Optional[str]:
+    """Start the nodes (the controller last) and follow the run; a dead child's name or None."""
+    try:
+        for node in _NODES:
+            for ns in namespaces:
+                exe = shutil.which(node)
+                if exe is None:
+                    raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
+                cmd = [exe, "--ros-args", "--params-file", str(params_file),
+                       "--params-file", str(overrides)]
+                if ns:
+                    cmd += ["-r", f"__ns:=/{ns}"]
+                group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
+            if node == "disturbance_node":
+                _wait_for_monitor(executor, monitor, group)
+    except _ChildExited as exc:
+        return str(exc)
+    say(f"flying {scenario.name} with {kind} "
+        f"({'lockstep' if args.lockstep else 'real time'}, {len(namespaces)} vehicle(s), "
+        f"{scenario.duration_s:g} s)")
+    return _follow(executor, monitor, group, scenario)
+
+
+def _wait_for_monitor(executor, monitor, group: ProcessGroup) -> None:
+    """Wait until every sim publishes altitude to the monitor (before the controller starts)."""
+    deadline = time.monotonic() + _START_TIMEOUT_S
+    while any(monitor.count_publishers(f"/{ns}/altitude" if ns else "/altitude") < 1
+              for ns in monitor.namespaces):
+        executor.spin_once(timeout_sec=0.05)
+        dead = group.first_exited()
+        if dead is not None:
+            raise _ChildExited(dead.name)
+        if time.monotonic() > deadline:
+            raise SystemExit("[hover_bringup] error: no altitude publisher appeared within "
+                             f"{_START_TIMEOUT_S:g} s")
+
+
+class _ChildExited(Exception):
+    pass
+
+
+def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optional[str]:
+    """Spin until sim time reaches the scenario's end; the name of a dead child, if any."""
+    next_report = 0.0
+    last_t, last_change = -1.0, time.monotonic()
+    while True:
+        executor.spin_once(timeout_sec=0.02)
+        dead = group.first_exited()
+        if dead is not None:
+            return dead.name
+        t = monitor.sim_time_s()
+        if t != last_t:
+            last_t, last_change = t, time.monotonic()
+        elif time.monotonic() - last_change > _STALL_TIMEOUT_S:
+            raise SystemExit(f"[hover_bringup] error: sim time stuck at {t:.3f} s for "
+                             f"{_STALL_TIMEOUT_S:g} s")
+        if t >= next_report:
+            _progress(monitor, scenario, t)
+            next_report += 1.0
+        if t >= scenario.duration_s:
+            return None
+
+
+def _phase(scenario: Scenario, t: float, z: float) -> str:
+    g = scenario.gust
+    if g is not None and g.start_s <= t < g.end_s:
+        return "gust"
+    band = 0.02 * abs(scenario.setpoint_m - scenario.initial_altitude_m)
+    if abs(z - scenario.setpoint_m) <= band:
+        return "hold"
+    return "recover" if g is not None and t >= g.end_s else "climb"
+
+
+def _progress(monitor, scenario: Scenario, t: float) -> None:
+    parts = []
+    for ns, samples in monitor.altitude.items():
+        if samples:
+            z = samples[-1][1]
+            parts.append(f"{ns + ': ' if ns else ''}z {z:6.3f} m ({_phase(scenario, t, z)})")
+    say(f"t = {t:5.1f} / {scenario.duration_s:g} s  " + "  ".join(parts))
+
+
+def _trace(monitor, ns: str, scenario: Scenario) -> Trace:
+    """A Trace of one vehicle from what the monitor saw (one row per distinct stamp)."""
+    import numpy as np
+    alt = {}
+    for t, z in monitor.altitude[ns]:
+        alt.setdefault(t, z)
+    ts = np.array(sorted(t for t in alt if t <= scenario.duration_s + 1e-9))
+    z = np.array([alt[t] for t in ts])
+    cmd = {t: w for t, w, _, _ in monitor.state[ns]}
+    sat = {t: s for t, _, s, _ in monitor.state[ns]}
+    wind_t = [w[0] for w in monitor.wind[ns]]
+    wind_v = [w[1] for w in monitor.wind[ns]]
+    nan = np.full(len(ts), np.nan)
+    wind = np.interp(ts, wind_t, wind_v, left=0.0) if wind_t else np.zeros(len(ts))
+    return Trace(ts, z, nan.copy(), np.full(len(ts), scenario.setpoint_m),
+                 np.array([cmd.get(t, np.nan) for t in ts]), wind, nan.copy(), nan.copy(), nan.copy(),
+                 np.array([bool(sat.get(t, False)) for t in ts]))
+
+
+# -------------------------------------------------------------------- output
+def write_csv(trace: Trace, path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_s", "altitude_m", "setpoint_m", "command_rad_s", "wind_z_m_s", "saturated"])
+        for row in zip(trace.t_s, trace.altitude_m, trace.setpoint_m, trace.command_rad_s,
+                       trace.wind_z_m_s, trace.saturated):
+            w.writerow([f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.3f}", f"{row[3]:.3f}",
+                        f"{row[4]:.3f}", int(row[5])])
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
+    config = find_config_dir()
+    params_file = args.params_file or config / "hover.yaml"
+    try:
+        scenario = load_scenario(args.scenario, config / "scenarios")
+        if args.duration is not None:
+            scenario = dataclasses.replace(scenario, duration_s=args.duration)
+        quad = _vehicle_params(params_file)
+    except (OSError, ValueError) as exc:
+        print(f"[hover_bringup] error: {exc}", file=sys.stderr)
+        return 2
+    kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
+    out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    namespaces = [f"quad{i + 1}" for i in range(args.vehicles)] if args.vehicles > 1 else [args.namespace]
+    gains = _controller_section(params_file)
+    say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
+    traces: dict[str, Trace] = {}
+    try:
+        for kind in kinds:
+            if args.headless:
+                traces[kind] = fly_headless(scenario, kind, quad, gains)
+            else:
+                for ns, tr in fly_ros(scenario, kind, args, params_file, out_dir, namespaces).items():
+                    traces[kind if len(namespaces) == 1 else f"{kind} {ns}"] = tr
+    except KeyboardInterrupt:
+        say("interrupted; all nodes stopped")
+        return EXIT_INTERRUPTED
+    metrics = {}
+    for label, tr in traces.items():
+        write_csv(tr, out_dir / f"altitude-{label.replace(' ', '-').replace('/', '')}.csv")
+        metrics[label] = evaluate(tr, scenario)
+    print()
+    print(table(scenario, metrics, quad=quad))
+    print()
+    if args.plot:
+        from fuzzy_hover_control.core.plots import plot_mission
+        png = plot_mission(traces, scenario, out_dir / f"{scenario.name}.png")
+        say(f"figure: {png}")
+    say(f"CSV traces in {out_dir}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
