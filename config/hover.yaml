@@ -51,7 +51,7 @@
     max_gust_duration_s: 60.0
     max_start_delay_s: 3600.0
     max_active_gusts: 16
-    default_gust_speed_m_s: 5.0    # upward; see README "Gusts" for the calibration
+    default_gust_speed_m_s: 6.5    # upward; pushes fuzzy_pd ~1 m as in the paper (README "Gusts")
     default_gust_duration_s: 2.0   # the paper: 2 s
     default_gust_shape: constant   # constant | one_minus_cosine
     schedule_enabled: false        # the hover_8m_gust scenario turns this on

@@ -10,5 +10,5 @@ mission:
   gust:
     start_s: 15.0
     duration_s: 2.0
-    speed_m_s: 5.0      # upward [m/s]; see README "Gusts" for the calibration
+    speed_m_s: 6.5      # upward [m/s]: pushes fuzzy_pd 1.0 m as in the paper (README "Gusts")
     shape: constant

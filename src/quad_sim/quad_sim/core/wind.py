@@ -525,7 +525,7 @@ class DisturbanceSettings:
         False, unit="-",
         doc="lockstep: send one wind sample per /clock tick, stamped with it, instead of a timer")
     default_gust_speed_m_s: float = param(
-        5.0, unit="m/s", low=-100.0, high=100.0,
+        6.5, unit="m/s", low=-100.0, high=100.0,
         doc="speed of the gust that trigger_default_gust and the schedule start (positive up)")
     default_gust_duration_s: float = param(
         2.0, unit="s", low=0.01, high=3600.0, doc="duration of the default gust (the paper: 2 s)")
