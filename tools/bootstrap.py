@@ -35,7 +35,7 @@ STAMP = VENV / ".hover-env-stamp"
 SUPPORTED = ((3, 10), (3, 13))
 
 # Lines of requirements.txt that a stock ROS install already provides.
-ROS_PREFIXES = ("ros-", "colcon-")
+ROS_PREFIXES = ("ros-", "colcon-", "cmake==")
 
 
 def log(msg: str) -> None:

@@ -17,6 +17,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', sorted(glob.glob(os.path.join(config_dir, '*.yaml')))),
+        ('share/' + package_name + '/config/scenarios',
+         sorted(glob.glob(os.path.join(config_dir, 'scenarios', '*.yaml')))),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -28,6 +30,7 @@ setup(
         'console_scripts': [
             'controller_node = fuzzy_hover_control.nodes.controller_node:main',
             'hover_bringup = fuzzy_hover_control.bringup:main',
+            'hover_results = fuzzy_hover_control.results:main',
         ],
     },
 )

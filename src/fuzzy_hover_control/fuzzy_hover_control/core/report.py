@@ -54,15 +54,20 @@ def _fmt(x: float, digits: int = 3) -> str:
 
 
 def table(scenario: Scenario, results: Mapping[str, RunMetrics], *,
-          quad: Optional[QuadParams] = None, markdown: bool = False) -> str:
-    """Text (or Markdown) table: each run, the paper's row for it, and the bound."""
+          quad: Optional[QuadParams] = None, markdown: bool = False,
+          paper_for: Optional[Mapping[str, str]] = None) -> str:
+    """Text (or Markdown) table: each run, the paper's row for it, and the bound.
+
+    ``paper_for`` maps a run label to the controller kind whose paper numbers
+    follow it (default: the label itself, e.g. ``"fuzzy_pd"``).
+    """
     bound = time_optimal_bound_s(scenario, quad)
     header = ["run"] + [c[1] for c in COLUMNS]
     rows = []
     for label, m in results.items():
         r = row(m, bound)
         rows.append([label] + [_fmt(r[key], 2 if key == "overshoot_pct" else 3) for key, _ in COLUMNS])
-        kind = label.split(" ")[0].split("/")[-1]
+        kind = (paper_for or {}).get(label, label if paper_for is None else None)
         paper = PAPER_RESULTS.get((scenario.name, kind))
         if paper:
             pr = {**{k: math.nan for k, _ in COLUMNS}, **paper}
