@@ -18,7 +18,7 @@ build:
 	$(PYTHON) tools/bootstrap.py
 
 run: build
-	$(WITH_ENV) hover_bringup $(RUN_ARGS)
+	$(WITH_ENV) hover_bringup --plot --record $(RUN_ARGS)
 
 test: build
 	$(WITH_ENV) python -m pytest $(TEST_ARGS)

@@ -9,22 +9,11 @@ import pytest
 import yaml
 
 from fuzzy_hover_control.core.calibration import gust_peak_m
-from fuzzy_hover_control.core.controllers import FuzzyPDParams, PDParams, PIDParams
+from fuzzy_hover_control.core.registry import SECTIONS
 from fuzzy_hover_control.core.scenario import load_scenario
-from fuzzy_hover_control.core.supervisor import ControllerSettings
 from quad_sim.core import spec
-from quad_sim.core.params import QuadParams
-from quad_sim.core.runtime import SimSettings
-from quad_sim.core.wind import DisturbanceSettings, GustLimits
 
 CONFIG = Path(__file__).resolve().parent.parent / "config"
-SECTIONS = {
-    "/**": [(QuadParams, "")],
-    "/**/sim_node": [(SimSettings, "")],
-    "/**/disturbance_node": [(GustLimits, ""), (DisturbanceSettings, "")],
-    "/**/controller_node": [(ControllerSettings, ""), (FuzzyPDParams, "fuzzy_pd"),
-                            (PDParams, "pd"), (PIDParams, "pid")],
-}
 
 
 def _flatten(d: dict, prefix: str = "") -> dict:

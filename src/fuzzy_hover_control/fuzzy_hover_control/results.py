@@ -1,8 +1,9 @@
 """hover_results: regenerate the README's results table and figures.
 
 Flies both paper scenarios headless with every controller, writes
-``docs/results.md``, ``docs/*.png``, and replaces the block between
-``<!-- results:begin -->`` and ``<!-- results:end -->`` in README.md.
+``docs/results.md`` and ``docs/*.png``, and replaces the results and the
+parameter tables between their ``<!-- ...:begin/end -->`` markers in
+README.md.
 
     hover_results              # from the repository root
 """
@@ -19,10 +20,12 @@ from fuzzy_hover_control.bringup import _controller_section, _vehicle_params, fi
 from fuzzy_hover_control.core.controllers import make_controller
 from fuzzy_hover_control.core.headless import evaluate, fly
 from fuzzy_hover_control.core.plots import plot_linear_analysis, plot_mission
+from fuzzy_hover_control.core.registry import parameters_markdown
 from fuzzy_hover_control.core.report import table
 from fuzzy_hover_control.core.scenario import load_scenario
 
-BEGIN, END = "<!-- results:begin -->", "<!-- results:end -->"
+RESULTS = ("<!-- results:begin -->", "<!-- results:end -->")
+PARAMS = ("<!-- params:begin -->", "<!-- params:end -->")
 SCENARIOS = ("step_1m", "hover_8m_gust")
 #: label -> (kind, overrides of the YAML gains)
 RUNS = {
@@ -62,13 +65,15 @@ def generate(root: Path, docs: Path) -> str:
     return "\n\n".join(parts)
 
 
-def replace_block(readme: Path, block: str) -> None:
+def replace_block(readme: Path, markers: tuple[str, str], block: str) -> None:
+    """Put ``block`` between the two marker lines of the README."""
+    begin, end = markers
     text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        raise ValueError(f"{readme} has no {BEGIN} ... {END} block")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(f"{head}{BEGIN}\n{block}\n{END}{tail}")
+    if begin not in text or end not in text:
+        raise ValueError(f"{readme} has no {begin} ... {end} block")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(f"{head}{begin}\n{block}\n{end}{tail}")
 
 
 def main(argv: Optional[list[str]] = None) -> int:
@@ -79,7 +84,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     block = generate(args.root, args.root / "docs")
     (args.root / "docs" / "results.md").write_text(block + "\n")
     if readme.is_file():
-        replace_block(readme, block)
+        replace_block(readme, RESULTS, block)
+        replace_block(readme, PARAMS, parameters_markdown())
         print(f"[hover_results] updated {readme} and docs/")
     else:
         print(block)
