@@ -82,7 +82,7 @@ def plot_linear_analysis(path: Path, quad: Optional[QuadParams] = None,
         ax.set_ylabel("imaginary [1/s]")
         ax.legend(fontsize=8)
         ax.grid(True, alpha=0.3)
-        num = [k * ratio * kp_rad_s_per_m, k * kp_rad_s_per_m]
+        num = [k * ratio * kp_rad_s_per_m, k * kp_rad_s_per_m] if ratio else [k * kp_rad_s_per_m]
         den = [1.0, k * ratio * kp_rad_s_per_m, k * kp_rad_s_per_m]
         tt, y = signal.step(signal.TransferFunction(num, den), T=t)
         ax = axes[1, col]
