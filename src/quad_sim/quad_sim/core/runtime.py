@@ -4,6 +4,8 @@
   command timeout and stale-command policy).
 * :class:`CommandGate`: accepts or rejects rotor commands, keeps the last
   valid one, and applies the stale-command policy.
+* :class:`WindGate`: accepts or rejects wind samples and forgets a wind not
+  heard of for ``timeout_s`` (a dead disturbance node leaves no gust blowing).
 * :class:`PeriodStats`: loop period statistics (percentiles, missed
   deadlines) for logs and benchmarks.
 """
@@ -116,6 +118,37 @@ def _command_problem(speeds: Sequence[float]) -> Optional[str]:
         if w < 0.0:
             return f"rotor {i + 1} speed is negative ({w} rad/s)"
     return None
+
+
+CALM = (0.0, 0.0, 0.0)  # wind when none is known [m/s]
+
+
+class WindGate:
+    """The wind the physics uses, guarded against bad input and silence.
+
+    A sample is accepted if its three components are finite and within
+    ``+-limit_m_s``; a rejected one changes nothing. The last accepted sample
+    applies while it is at most ``timeout_s`` old, then the wind is calm.
+    """
+
+    def __init__(self, *, timeout_s: float, limit_m_s: float = 200.0) -> None:
+        self.timeout_s = timeout_s
+        self.limit_m_s = limit_m_s
+        self._wind = CALM
+        self._time_s = -math.inf
+
+    def offer(self, v: Sequence[float], now_s: float) -> Optional[str]:
+        """Offer a wind sample (ENU, m/s) received at ``now_s``; None or why it was rejected."""
+        if len(v) != 3 or not all(math.isfinite(c) and abs(c) <= self.limit_m_s for c in v):
+            return (f"wind {tuple(v)}: needs 3 components, finite and within "
+                    f"+-{self.limit_m_s:g} m/s")
+        self._wind = (float(v[0]), float(v[1]), float(v[2]))
+        self._time_s = now_s
+        return None
+
+    def wind(self, now_s: float) -> tuple[float, float, float]:
+        """The wind [m/s] to apply at ``now_s``: the last sample, or calm once it is stale."""
+        return self._wind if now_s - self._time_s <= self.timeout_s else CALM
 
 
 class PeriodStats:

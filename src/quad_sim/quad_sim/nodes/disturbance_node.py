@@ -11,8 +11,14 @@ disturbance node never leaves a gust blowing.
 
 from __future__ import annotations
 
+import signal
+import threading
+
 import rclpy.logging
+import rclpy.signals
 from geometry_msgs.msg import Vector3Stamped
+from rclpy.clock import Clock as _RclpyClock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
@@ -43,6 +49,8 @@ class DisturbanceNode(Node):
         self.create_service(Trigger, topics.TRIGGER_DEFAULT_GUST, self._on_trigger_default)
         if self.settings.publish_on_clock:
             self.create_subscription(Clock, topics.CLOCK, self._on_clock, topics.CLOCK_QOS)
+            # A steady-clock timer wakes the spin, so a signal is seen even while /clock is silent.
+            self.create_timer(0.1, lambda: None, clock=_RclpyClock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(1.0 / self.settings.publish_rate_hz, self._publish_now)
         self._edge_timers = []
@@ -51,6 +59,7 @@ class DisturbanceNode(Node):
             self._schedule(make_gust(s.default_gust_speed_m_s, s.default_gust_duration_s,
                                      s.default_gust_shape, start_delay_s=s.schedule_start_s,
                                      now_s=0.0, limits=self.field.limits))
+        _interrupt_instead_of_shutdown()
         self.get_logger().info(
             f"ready: wind at {'every /clock tick' if self.settings.publish_on_clock else str(self.settings.publish_rate_hz) + ' Hz'}, "
             f"gusts up to {self.field.limits.max_gust_speed_m_s:g} m/s for up to "
@@ -144,7 +153,24 @@ class DisturbanceNode(Node):
         self.field.clear()
         if self.context.ok():
             self._publish_now()
+            self._pub.wait_for_all_acked(Duration(seconds=0.5))
         rclpy.logging.get_logger(self.get_name()).info("stopped; wind set to zero")
+
+
+def _interrupt_instead_of_shutdown() -> None:
+    """Let SIGINT/SIGTERM end the spin while the context still works.
+
+    rclpy's own handlers shut the context down inside the signal handler, so
+    :meth:`DisturbanceNode.close` could no longer publish the zero wind. With
+    Python-level handlers the signal raises KeyboardInterrupt in the spinning
+    main thread at its next wake-up (the publish timer or /clock); the runner
+    then calls ``close()`` with the context intact.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return  # built inside a test thread: leave the process's handlers alone
+    rclpy.signals.uninstall_signal_handlers()
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
 
 
 main = main_for(DisturbanceNode, "disturbance_node")

@@ -25,7 +25,6 @@ publish garbage.
 
 from __future__ import annotations
 
-import math
 import threading
 import time
 
@@ -38,14 +37,13 @@ from rosgraph_msgs.msg import Clock
 from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.core.dynamics import QuadSim
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.runtime import CommandGate, PeriodStats, SimSettings
+from quad_sim.core.runtime import CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
 from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
 _WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
-_CALM = (0.0, 0.0, 0.0)  # wind when none is known [m/s]
 _RESEND_S = 0.1  # lockstep: send the waiting sample again this often [s]
 _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input [m/s]
 
@@ -58,8 +56,7 @@ class SimNode(Node):
         self.settings: SimSettings = self.params.values["sim"]
         self.exit_status = 0
         self._build_sim(self.params.values["quad"])
-        self._wind = (0.0, 0.0, 0.0)
-        self._wind_time_s = 0.0
+        self._wind = WindGate(timeout_s=self.settings.wind_timeout_s, limit_m_s=_WIND_LIMIT_M_S)
         self._wind_stamp_ns = -1
         self._cmd_stamp_ns = -1
         self._inputs_arrived = threading.Event()
@@ -99,6 +96,7 @@ class SimNode(Node):
             self.settings = value
             self._gate.timeout_s = value.command_timeout_s
             self._gate.policy = value.stale_command_policy
+            self._wind.timeout_s = value.wind_timeout_s
         else:
             self.get_logger().warning("vehicle parameters changed: they apply after a restart")
 
@@ -112,13 +110,10 @@ class SimNode(Node):
         self._inputs_arrived.set()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
-        v = (msg.vector.x, msg.vector.y, msg.vector.z)
-        if not all(math.isfinite(c) and abs(c) <= _WIND_LIMIT_M_S for c in v):
-            self.get_logger().warning(f"rejected wind {v}: components must be finite and within "
-                                      f"+-{_WIND_LIMIT_M_S:g} m/s", throttle_duration_sec=_WARN_PERIOD_S)
+        problem = self._wind.offer((msg.vector.x, msg.vector.y, msg.vector.z), self.sim.time_s)
+        if problem is not None:
+            self.get_logger().warning(f"rejected {problem}", throttle_duration_sec=_WARN_PERIOD_S)
             return
-        self._wind = v
-        self._wind_time_s = self.sim.time_s
         self._wind_stamp_ns = stamp_to_ns(msg.header.stamp)
         self._inputs_arrived.set()
 
@@ -215,8 +210,8 @@ class SimNode(Node):
     def _advance(self) -> bool:
         """One physics step with the current inputs; False (and shutdown) if it went bad."""
         now = self.sim.time_s
-        wind = self._wind if now - self._wind_time_s <= self.settings.wind_timeout_s else _CALM
-        self.sim.step(self._gate.command(now), wind, self.settings.dt_s, self.settings.substeps)
+        self.sim.step(self._gate.command(now), self._wind.wind(now), self.settings.dt_s,
+                      self.settings.substeps)
         if not self.sim.is_finite():
             self.get_logger().fatal(f"state became non-finite at t={now:.4f} s: {self.sim.state}; stopping")
             self._fail()
@@ -273,7 +268,7 @@ class SimNode(Node):
         self._inputs_arrived.set()
         self._thread.join(timeout=2.0)
         # The context may be shut down already (Ctrl-C): log to the console only.
-        rclpy.logging.get_logger(self.get_name()).info(
+        self.get_logger().info(
             f"stopped at t={self.sim.time_s:.3f} s, altitude {self.sim.altitude_m:.3f} m; "
             f"commands accepted {self._gate.accepted}, rejected {self._gate.rejected}; "
             f"timing: {self.stats.text()}")
