@@ -9,6 +9,7 @@
 # limits; see src/quad_sim/quad_sim/core/params.py for where each value comes from.
 /**:
   ros__parameters:
+    use_sim_time: true             # sim_node is the clock (/clock); it alone runs on the wall clock
     gravity_m_s2: 9.81
     mass_kg: 4.0
     ixx_kg_m2: 0.0820
@@ -28,6 +29,7 @@
 
 /**/sim_node:
   ros__parameters:
+    use_sim_time: false
     rate_hz: 500.0
     substeps: 1
     time_mode: realtime            # realtime | lockstep
@@ -40,6 +42,8 @@
     initial_y_m: 0.0
     initial_z_m: 0.0
     initial_yaw_rad: 0.0
+    start_on_first_command: false  # the bringup sets true: t = 0 is when control starts
+    clock_decimation: 5            # realtime: /clock at 100 Hz
     odom_decimation: 10
     stats_period_s: 10.0
 

@@ -36,6 +36,7 @@ def test_every_section_and_name_is_known(hover):
     for section, groups in SECTIONS.items():
         values = _flatten(hover[section]["ros__parameters"])
         known = {(f"{p}.{n}" if p else n) for cls, p in groups for n in spec.specs(cls)}
+        known.add("use_sim_time")  # rclpy's own
         unknown = set(values) - known
         assert not unknown, f"{section}: unknown parameters {unknown}"
 

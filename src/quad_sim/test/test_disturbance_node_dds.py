@@ -56,7 +56,10 @@ class Wind:
 
 
 def start_disturbance(ros, hover_yaml, *extra: str, name: str = "disturbance_node"):
-    proc = ros.start("disturbance_node", *extra, params_file=hover_yaml, name=name)
+    """The node on the wall clock: these tests run it without a sim (no /clock)."""
+    wall = override(ros.tmp_path, f"{name}-wall-clock", "/**/disturbance_node", use_sim_time=False)
+    proc = ros.start("disturbance_node", "--params-file", str(wall), *extra, params_file=hover_yaml,
+                     name=name)
     client = ros.node.create_client(TriggerGust, topics.TRIGGER_GUST)
     wind = Wind(ros)
     ros.spin_until(lambda: client.service_is_ready() and wind.msgs, 15.0,
@@ -186,16 +189,16 @@ def test_killed_disturbance_node_leaves_no_gust_and_sigint_sends_zero(ros, hover
     The vz peak is therefore the instant the sim stopped applying the wind."""
     extra = override(tmp_path, "sim", "/**/sim_node", initial_z_m=5.0, wind_timeout_s=0.5)
     ros.start("sim_node", "--params-file", str(extra), params_file=hover_yaml)
-    samples: list[tuple[float, float, float]] = []  # (stamp [s], z, vz)
+    samples: list[tuple[float, float, float]] = []  # (arrival [monotonic s], z, vz)
     ros.node.create_subscription(
         Altitude, topics.ALTITUDE,
-        lambda m: samples.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9,
-                                  m.altitude_m, m.vertical_velocity_m_s)), topics.STREAM_QOS)
+        lambda m: samples.append((time.monotonic(), m.altitude_m, m.vertical_velocity_m_s)),
+        topics.STREAM_QOS)
     proc, client, wind = start_disturbance(ros, hover_yaml)
     ros.spin_until(lambda: samples, 10.0, "altitude")
     assert call(ros, client, speed_m_s=6.0, duration_s=10.0).accepted
     ros.spin_until(lambda: samples[-1][2] > 1.0, 5.0, "the gust to push the vehicle up")
-    t_kill = time.time()  # realtime stamps are on the same (system) clock
+    t_kill = time.monotonic()  # samples carry their arrival time on the same clock
     proc.signal(signal.SIGKILL)
     assert proc.wait(5.0) is not None
     ros.spin_until(lambda: samples[-1][0] > t_kill + 1.5, 5.0, "1.5 s after the kill")
@@ -218,7 +221,7 @@ def test_killed_disturbance_node_leaves_no_gust_and_sigint_sends_zero(ros, hover
                    5.0, "a zero wind after SIGINT")
     t_zero = wind2.msgs[-1][0]
     assert proc2.wait(5.0) == 0
-    s_int = time.time()
+    s_int = time.monotonic()
     ros.spin_until(lambda: samples[-1][0] > s_int + 0.3, 5.0, "altitude after the zero wind")
     print(f"SIGINT: zero wind {1e3 * (t_zero - t_int):.1f} ms after the signal; exit status 0")
     assert "stopped; wind set to zero" in proc2.log_path.read_text()

@@ -26,6 +26,7 @@ import math
 from typing import Sequence, Tuple
 
 __all__ = [
+    "rotate_world_to_body",
     "vector_core_to_enu", "vector_enu_to_core",
     "euler_core_to_enu", "euler_enu_to_core",
     "quaternion_from_euler_zyx", "euler_zyx_from_quaternion",
@@ -95,3 +96,18 @@ def core_euler_from_orientation_enu_xyzw(q: Sequence[float]) -> Vec3:
     """Core ZYX Euler angles (phi, theta, psi) [rad] from an ENU/FLU quaternion (x, y, z, w)."""
     roll, pitch, yaw = euler_zyx_from_quaternion(q)
     return (roll, -pitch, -yaw)
+
+
+def rotate_world_to_body(v: Sequence[float], q: Sequence[float]) -> Vec3:
+    """Express world vector ``v`` in the body frame of unit quaternion ``q`` = (x, y, z, w).
+
+    v_body = R(q)^T v, computed as the rotation by the conjugate quaternion.
+    """
+    x, y, z, w = q
+    vx, vy, vz = v
+    tx = 2.0 * (-y * vz + z * vy)  # t = 2 (q* x v) with q* = (-x, -y, -z)
+    ty = 2.0 * (-z * vx + x * vz)
+    tz = 2.0 * (-x * vy + y * vx)
+    return (vx + w * tx + (-y * tz + z * ty),
+            vy + w * ty + (-z * tx + x * tz),
+            vz + w * tz + (-x * ty + y * tx))

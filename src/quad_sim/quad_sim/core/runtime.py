@@ -49,6 +49,11 @@ class SimSettings:
     initial_z_m: float = param(0.0, unit="m", doc="start altitude (0 = on the ground)", low=0.0, high=1e4)
     initial_yaw_rad: float = param(0.0, unit="rad", doc="start yaw about world z (ENU)",
                                    low=-math.pi, high=math.pi)
+    start_on_first_command: bool = param(False, unit="-", doc="hold sim time at 0 (the sample "
+                                         "re-sent every 0.1 s) until the first valid command "
+                                         "arrives; lockstep always does")
+    clock_decimation: int = param(5, unit="", doc="realtime: publish /clock every N-th step "
+                                  "(lockstep: every step)", low=1, high=1000)
     odom_decimation: int = param(10, unit="", doc="publish odom every N-th step (pose and altitude "
                                  "go out every step)", low=1, high=1000)
     stats_period_s: float = param(10.0, unit="s", doc="log timing statistics this often (0 = only at exit)",

@@ -5,16 +5,19 @@ Subscribes ``motor_speeds`` (hover_msgs/MotorSpeeds) and ``wind``
 (geometry_msgs/PoseStamped), ``altitude`` (hover_msgs/Altitude) every step
 and ``odom`` (nav_msgs/Odometry) every ``odom_decimation`` steps.
 
-Time modes (parameter ``time_mode``):
+The sim is the clock of the system: samples are stamped with sim time
+(k / rate_hz) and ``/clock`` carries it, so the other nodes run with
+``use_sim_time``. Time modes (parameter ``time_mode``):
 
 * ``realtime``: a loop thread steps on absolute wall-clock deadlines
-  (t0 + k/rate_hz, so the rate never drifts); samples are stamped
-  ``start + k/rate_hz`` on the ROS clock.
-* ``lockstep``: the sim is the clock. It publishes ``/clock`` and the sample
-  of step k, waits until the command stamped with that sample has arrived
-  (and the wind sample, if ``lockstep_wait_for_wind``) or
-  ``lockstep_timeout_s`` of wall time passed, then steps. Runs as fast as the
-  loop allows and repeats bit for bit.
+  (t0 + k/rate_hz, so the rate never drifts); ``/clock`` goes out every
+  ``clock_decimation`` steps. With ``start_on_first_command`` the sim holds
+  t = 0 until a controller answers, so a mission's t = 0 is its start.
+* ``lockstep``: the sim publishes ``/clock`` and the sample of step k, waits
+  until the command stamped with that sample has arrived (and the wind
+  sample, if ``lockstep_wait_for_wind``) or ``lockstep_timeout_s`` of wall
+  time passed, then steps. Runs as fast as the loop allows and repeats bit
+  for bit.
 
 Bad commands (NaN, inf, negative, wrong length) are rejected, the last valid
 one stays in force, and a throttled warning says why; a command older than
@@ -28,7 +31,6 @@ from __future__ import annotations
 import threading
 import time
 
-import rclpy.logging
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -36,6 +38,7 @@ from rosgraph_msgs.msg import Clock
 
 from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.core.dynamics import QuadSim
+from quad_sim.core.frames import rotate_world_to_body
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.core.runtime import CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
@@ -61,15 +64,14 @@ class SimNode(Node):
         self._cmd_stamp_ns = -1
         self._inputs_arrived = threading.Event()
         self._stop = threading.Event()
-        self._start_ns = self.get_clock().now().nanoseconds
         self.stats = PeriodStats(self.settings.dt_s)
 
         self._pose_pub = self.create_publisher(PoseStamped, topics.POSE, topics.STREAM_QOS)
         self._alt_pub = self.create_publisher(Altitude, topics.ALTITUDE, topics.STREAM_QOS)
         self._odom_pub = self.create_publisher(Odometry, topics.ODOM, topics.STREAM_QOS)
         self._lockstep = self.settings.time_mode == "lockstep"
-        self._clock_pub = (self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
-                           if self._lockstep else None)
+        self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
+        self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
         self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS)
         self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.LATCHED_QOS)
 
@@ -129,6 +131,8 @@ class SimNode(Node):
             self._fail()
 
     def _run_realtime(self) -> None:
+        if self.settings.start_on_first_command and self._wait_for_inputs(0) is None:
+            return
         period_ns = int(round(1e9 / self.settings.rate_hz))
         t0 = time.monotonic_ns()
         last = t0
@@ -169,7 +173,7 @@ class SimNode(Node):
             last = now
 
     def _wait_for_inputs(self, k: int):
-        """Publish sample k and wait for its command; None when stopping.
+        """Publish sample k and wait for its command (lockstep, or the start); None when stopping.
 
         The sample is sent again every ``_RESEND_S`` while waiting (a reader
         that matched late would otherwise never see it). Step 0 waits as long
@@ -192,7 +196,7 @@ class SimNode(Node):
             waited = time.monotonic() - started
             if k == 0:
                 if not warned:
-                    self.get_logger().info("lockstep: waiting for the first motor command")
+                    self.get_logger().info("waiting for the first motor command at t = 0")
                     warned = True
             elif waited >= self.settings.lockstep_timeout_s:
                 self.get_logger().warning(
@@ -227,12 +231,10 @@ class SimNode(Node):
     def _publish_sample(self, k: int) -> int:
         """Publish the state after k steps; returns its stamp [ns]."""
         sim = self.sim
-        if self._lockstep:
-            stamp_ns = int(round(sim.time_s * 1e9))
-            self._clock_pub.publish(Clock(clock=ns_to_stamp(stamp_ns)))
-        else:
-            stamp_ns = self._start_ns + int(round(sim.time_s * 1e9))
+        stamp_ns = int(round(sim.time_s * 1e9))
         stamp = ns_to_stamp(stamp_ns)
+        if k % self._clock_every == 0:
+            self._clock_pub.publish(Clock(clock=stamp))
         x, y, z = sim.position_enu_m
         qx, qy, qz, qw = sim.orientation_enu_xyzw
 
@@ -257,7 +259,8 @@ class SimNode(Node):
             odom.pose.pose = pose.pose
             tw = odom.twist.twist
             # Odometry twist is in the child (body FLU) frame.
-            tw.linear.x, tw.linear.y, tw.linear.z = _world_to_body(sim.velocity_enu_m_s, (qx, qy, qz, qw))
+            tw.linear.x, tw.linear.y, tw.linear.z = rotate_world_to_body(sim.velocity_enu_m_s,
+                                                                         (qx, qy, qz, qw))
             tw.angular.x, tw.angular.y, tw.angular.z = sim.body_rates_flu_rad_s
             self._odom_pub.publish(odom)
         return stamp_ns
@@ -267,25 +270,10 @@ class SimNode(Node):
         self._stop.set()
         self._inputs_arrived.set()
         self._thread.join(timeout=2.0)
-        # The context may be shut down already (Ctrl-C): log to the console only.
         self.get_logger().info(
             f"stopped at t={self.sim.time_s:.3f} s, altitude {self.sim.altitude_m:.3f} m; "
             f"commands accepted {self._gate.accepted}, rejected {self._gate.rejected}; "
             f"timing: {self.stats.text()}")
-
-
-def _world_to_body(v, q):
-    """Rotate a world vector into the body frame of unit quaternion q = (x, y, z, w)."""
-    x, y, z, w = q
-    # v_body = R^T v with R from q; use the conjugate rotation.
-    vx, vy, vz = v
-    # t = 2 * cross(-q_vec, v)
-    tx = 2.0 * (-y * vz + z * vy)
-    ty = 2.0 * (-z * vx + x * vz)
-    tz = 2.0 * (-x * vy + y * vx)
-    return (vx + w * tx + (-y * tz + z * ty),
-            vy + w * ty + (-z * tx + x * tz),
-            vz + w * tz + (-x * ty + y * tx))
 
 
 main = main_for(SimNode, "sim_node")
