@@ -31,6 +31,7 @@ setup(
             'controller_node = fuzzy_hover_control.nodes.controller_node:main',
             'hover_bringup = fuzzy_hover_control.bringup:main',
             'hover_results = fuzzy_hover_control.results:main',
+            'hover_record = fuzzy_hover_control.recorder:main',
         ],
     },
 )

@@ -47,6 +47,8 @@ EXIT_CHILD_FAILED = 3
 EXIT_INTERRUPTED = 130
 _NODES = ("sim_node", "disturbance_node", "controller_node")
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
+_LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
+_CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
 
 
@@ -123,9 +125,14 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             "use_sim_time": False,  # the sim is the clock
             "time_mode": "lockstep" if lockstep else "realtime",
             "lockstep_wait_for_wind": bool(lockstep),
+            "start_on_first_command": True,  # mission t = 0 is when the controller answers
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}}
-        out[f"{prefix}/controller_node"] = {"ros__parameters": {
-            "controller": kind, "target_altitude_m": float(scenario.setpoint_m)}}
+        ctl = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
+        if lockstep:
+            # A sim on a busy machine may pause between steps; a failsafe would reset the
+            # controller and break repeatability. A sim that died still trips it.
+            ctl["altitude_timeout_s"] = _LOCKSTEP_WATCHDOG_S
+        out[f"{prefix}/controller_node"] = {"ros__parameters": ctl}
         dist = {"publish_on_clock": bool(lockstep), "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
@@ -166,7 +173,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     if args.record is not None:
         mcap = Path(args.record) if args.record else out_dir / f"run-{kind}.mcap"
     rclpy.init()
-    monitor = RunMonitor(namespaces, mcap, record_clock=args.lockstep)
+    monitor = RunMonitor(namespaces)
     executor = SingleThreadedExecutor()
     executor.add_node(monitor)
     group = ProcessGroup()
@@ -174,26 +181,33 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     failed: Optional[str] = None
     try:
         failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,
-                                   overrides, env, echo, namespaces)
+                                   overrides, env, echo, namespaces, mcap)
     finally:
         statuses = group.stop()
-        monitor.close()
-        counts = dict(monitor.counts)
         executor.shutdown()
         monitor.destroy_node()
         rclpy.try_shutdown()
     if failed:
         say(f"error: {failed} exited (status {statuses.get(failed)}); stopped the others")
         raise SystemExit(EXIT_CHILD_FAILED)
-    if mcap is not None:
-        say(f"recorded {sum(counts.values())} messages on {len(counts)} topics to {mcap}")
-    return {ns or "/": _trace(monitor, ns, scenario) for ns in namespaces}
+    if mcap is not None:  # the recording is complete; the live monitor may have skipped samples
+        from fuzzy_hover_control.recorder import samples_from_mcap
+        samples = samples_from_mcap(mcap, namespaces)
+    else:
+        samples = {ns: (monitor.altitude[ns], monitor.state[ns], monitor.wind[ns]) for ns in namespaces}
+    return {ns or "/": _trace(*samples[ns], scenario) for ns in namespaces}
 
 
 def _start_and_follow(executor, monitor, group, scenario, kind, args, params_file, overrides,
-                      env, echo, namespaces) -> Optional[str]:
+                      env, echo, namespaces, mcap) -> Optional[str]:
     """Start the nodes (the controller last) and follow the run; a dead child's name or None."""
+    readers = 0  # of /altitude before the controller starts: the recorder, if any
     try:
+        if mcap is not None:
+            cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
+                   "--namespaces", *namespaces] + (["--clock"] if args.lockstep else [])
+            group.start("hover_record", cmd, env, echo=echo)
+            readers = 1
         for node in _NODES:
             for ns in namespaces:
                 exe = shutil.which(node)
@@ -205,7 +219,7 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                     cmd += ["-r", f"__ns:=/{ns}"]
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
             if node == "disturbance_node":
-                _wait_for_monitor(executor, monitor, group)
+                _wait_for_readers(executor, monitor, group, readers)
     except _ChildExited as exc:
         return str(exc)
     say(f"flying {scenario.name} with {kind} "
@@ -214,11 +228,16 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     return _follow(executor, monitor, group, scenario)
 
 
-def _wait_for_monitor(executor, monitor, group: ProcessGroup) -> None:
-    """Wait until every sim publishes altitude to the monitor (before the controller starts)."""
+def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> None:
+    """Before the controller starts: every sim publishes altitude, and the
+    monitor (and the recorder) read it, so no sample of the mission is missed."""
     deadline = time.monotonic() + _START_TIMEOUT_S
-    while any(monitor.count_publishers(f"/{ns}/altitude" if ns else "/altitude") < 1
-              for ns in monitor.namespaces):
+
+    def ready(ns: str) -> bool:
+        topic = f"/{ns}/altitude" if ns else "/altitude"
+        return monitor.count_publishers(topic) >= 1 and monitor.count_subscribers(topic) >= readers
+
+    while not all(ready(ns) for ns in monitor.namespaces):
         executor.spin_once(timeout_sec=0.05)
         dead = group.first_exited()
         if dead is not None:
@@ -237,7 +256,9 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
     next_report = 0.0
     last_t, last_change = -1.0, time.monotonic()
     while True:
-        executor.spin_once(timeout_sec=0.02)
+        batch_end = time.monotonic() + _CHECK_PERIOD_S
+        while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
+            executor.spin_once(timeout_sec=_CHECK_PERIOD_S)
         dead = group.first_exited()
         if dead is not None:
             return dead.name
@@ -273,18 +294,18 @@ def _progress(monitor, scenario: Scenario, t: float) -> None:
     say(f"t = {t:5.1f} / {scenario.duration_s:g} s  " + "  ".join(parts))
 
 
-def _trace(monitor, ns: str, scenario: Scenario) -> Trace:
-    """A Trace of one vehicle from what the monitor saw (one row per distinct stamp)."""
+def _trace(altitude, state, wind_samples, scenario: Scenario) -> Trace:
+    """A Trace of one vehicle from (stamp, value) samples; one row per distinct stamp."""
     import numpy as np
     alt = {}
-    for t, z in monitor.altitude[ns]:
+    for t, z in altitude:
         alt.setdefault(t, z)
     ts = np.array(sorted(t for t in alt if t <= scenario.duration_s + 1e-9))
     z = np.array([alt[t] for t in ts])
-    cmd = {t: w for t, w, _, _ in monitor.state[ns]}
-    sat = {t: s for t, _, s, _ in monitor.state[ns]}
-    wind_t = [w[0] for w in monitor.wind[ns]]
-    wind_v = [w[1] for w in monitor.wind[ns]]
+    cmd = {t: w for t, w, _, _ in state}
+    sat = {t: s for t, _, s, _ in state}
+    wind_t = [w[0] for w in wind_samples]
+    wind_v = [w[1] for w in wind_samples]
     nan = np.full(len(ts), np.nan)
     wind = np.interp(ts, wind_t, wind_v, left=0.0) if wind_t else np.zeros(len(ts))
     return Trace(ts, z, nan.copy(), np.full(len(ts), scenario.setpoint_m),

@@ -87,81 +87,133 @@ def message_definition(msg_type) -> str:
     return "\n".join(parts)
 
 
-class RunMonitor(Node):
-    """Follows (and optionally records) the topics of the given namespaces."""
+class Recorder(Node):
+    """Writes every message of the vehicles' topics (and /clock) to an MCAP file.
 
-    def __init__(self, namespaces: list[str], mcap_path: Optional[Path] = None,
-                 record_clock: bool = False) -> None:
+    Runs as its own process (``hover_record``), so recording never slows the
+    bringup's monitor: a Python process has one core's worth of callbacks.
+    """
+
+    def __init__(self, namespaces: list[str], mcap_path: Path, record_clock: bool = False) -> None:
+        super().__init__("hover_record")
+        from mcap.writer import CompressionType, Writer
+        mcap_path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = mcap_path
+        self._file = open(mcap_path, "wb")
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer.start(profile="ros2", library="fuzzy_hover_control")
+        self._schemas: dict[str, int] = {}
+        self.counts: dict[str, int] = {}
+        self._subs = []
+        for ns in namespaces:
+            for name, msg_type, qos in VEHICLE_TOPICS:
+                self._record(f"/{ns}/{name}" if ns else f"/{name}", msg_type, qos)
+        if record_clock:
+            self._record(topics.CLOCK, Clock, topics.CLOCK_QOS)
+        self.get_logger().info(f"recording {len(self.counts)} topics to {mcap_path}")
+
+    def _record(self, topic: str, msg_type, qos) -> None:
+        name = type_name(msg_type)
+        if name not in self._schemas:
+            self._schemas[name] = self._writer.register_schema(
+                name=name, encoding="ros2msg", data=message_definition(msg_type).encode())
+        channel = self._writer.register_channel(topic=topic, message_encoding="cdr",
+                                                schema_id=self._schemas[name])
+        self.counts[topic] = 0
+
+        def callback(data: bytes) -> None:
+            self.counts[topic] += 1
+            now = time.time_ns()
+            self._writer.add_message(channel, log_time=now, data=data, publish_time=now,
+                                     sequence=self.counts[topic])
+
+        self._subs.append(self.create_subscription(msg_type, topic, callback, qos, raw=True))
+
+    def close(self) -> None:
+        """Finish the file (its summary and index) so readers can open it."""
+        if self._writer is not None:
+            self._writer.finish()
+            self._file.close()
+            self._writer = None
+            total = sum(self.counts.values())
+            self.get_logger().info(f"recorded {total} messages on {len(self.counts)} topics to {self.path}")
+
+
+class RunMonitor(Node):
+    """Follows each vehicle through its ``controller_state``, for progress and metrics.
+
+    One topic per vehicle keeps this in-process reader light: every state
+    carries the stamp, the altitude it answered and the command sent. (The
+    complete record of every topic is the recorder's job.)
+    """
+
+    def __init__(self, namespaces: list[str]) -> None:
         super().__init__("hover_monitor")
         self.namespaces = namespaces
         self.altitude: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
         self.state: dict[str, list[tuple[float, float, bool, str]]] = {ns: [] for ns in namespaces}
         self.wind: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
-        self.counts: dict[str, int] = {}
-        self._writer = None
-        self._file = None
-        self._channels: dict[str, int] = {}
-        if mcap_path is not None:
-            self._open(mcap_path)
-        self._subs = []
         for ns in namespaces:
-            for name, msg_type, qos in VEHICLE_TOPICS:
-                self._subscribe(f"{ns}/{name}" if ns else name, msg_type, qos, ns)
-        if record_clock:
-            self._subscribe(topics.CLOCK, Clock, topics.CLOCK_QOS, None)
-
-    def _open(self, path: Path) -> None:
-        from mcap.writer import CompressionType, Writer
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(path, "wb")
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
-        self._writer.start(profile="ros2", library="fuzzy_hover_control")
-        self._schemas: dict[str, int] = {}
-
-    def _channel(self, topic: str, msg_type) -> int:
-        if topic not in self._channels:
-            name = type_name(msg_type)
-            if name not in self._schemas:
-                self._schemas[name] = self._writer.register_schema(
-                    name=name, encoding="ros2msg", data=message_definition(msg_type).encode())
-            self._channels[topic] = self._writer.register_channel(
-                topic=topic, message_encoding="cdr", schema_id=self._schemas[name])
-        return self._channels[topic]
-
-    def _subscribe(self, topic: str, msg_type, qos, ns: Optional[str]) -> None:
-        full = topic if topic.startswith("/") else "/" + topic
-        decode = {Altitude: self._on_altitude, ControllerState: self._on_state,
-                  Vector3Stamped: self._on_wind}.get(msg_type)
-        channel = self._channel(full, msg_type) if self._writer is not None else None
-        self.counts[full] = 0
-
-        def callback(data: bytes) -> None:
-            self.counts[full] += 1
-            if channel is not None:
-                now = time.time_ns()
-                self._writer.add_message(channel, log_time=now, data=data, publish_time=now,
-                                         sequence=self.counts[full])
-            if decode is not None:
-                decode(ns, deserialize_message(data, msg_type))
-
-        self._subs.append(self.create_subscription(msg_type, full, callback, qos, raw=True))
-
-    def _on_altitude(self, ns: str, m: Altitude) -> None:
-        self.altitude[ns].append((stamp_to_ns(m.header.stamp) * 1e-9, m.altitude_m))
+            base = f"/{ns}/" if ns else "/"
+            self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
+                                     lambda m, ns=ns: self._on_state(ns, m), topics.STREAM_QOS)
 
     def _on_state(self, ns: str, m: ControllerState) -> None:
-        self.state[ns].append((stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode))
-
-    def _on_wind(self, ns: str, m: Vector3Stamped) -> None:
-        self.wind[ns].append((stamp_to_ns(m.header.stamp) * 1e-9, m.vector.z))
+        t = stamp_to_ns(m.header.stamp) * 1e-9
+        if m.mode == "control":
+            self.altitude[ns].append((t, m.altitude_m))
+        self.state[ns].append(state_sample(m))
 
     def sim_time_s(self) -> float:
-        """Latest sample time seen over all vehicles (the slowest one)."""
+        """Latest controlled sample time over all vehicles (the slowest one)."""
         latest = [a[-1][0] for a in self.altitude.values() if a]
         return min(latest) if len(latest) == len(self.altitude) else 0.0
 
-    def close(self) -> None:
-        if self._writer is not None:
-            self._writer.finish()
-            self._file.close()
-            self._writer = None
+
+def altitude_sample(m: Altitude) -> tuple[float, float]:
+    return stamp_to_ns(m.header.stamp) * 1e-9, m.altitude_m
+
+
+def state_sample(m: ControllerState) -> tuple[float, float, bool, str]:
+    return stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode
+
+
+def wind_sample(m: Vector3Stamped) -> tuple[float, float]:
+    return stamp_to_ns(m.header.stamp) * 1e-9, m.vector.z
+
+
+def samples_from_mcap(path: Path, namespaces: list[str]) -> dict[str, tuple[list, list, list]]:
+    """(altitude, controller state, wind) samples per namespace, read back from a recording."""
+    from mcap_ros2.reader import read_ros2_messages
+
+    out = {ns: ([], [], []) for ns in namespaces}
+    kinds = {topics.ALTITUDE: (0, altitude_sample), topics.CONTROLLER_STATE: (1, state_sample),
+             topics.WIND: (2, wind_sample)}
+    for ns in namespaces:
+        base = f"/{ns}/" if ns else "/"
+        wanted = {base + name: kind for name, kind in kinds.items()}
+        for msg in read_ros2_messages(str(path), topics=list(wanted)):
+            index, convert = wanted[msg.channel.topic]
+            out[ns][index].append(convert(msg.ros_msg))
+    return out
+
+
+def main(args=None) -> None:
+    """hover_record: record the vehicles' topics to MCAP until Ctrl-C."""
+    import argparse
+    import sys
+
+    from quad_sim.ros.runner import run_node
+
+    ap = argparse.ArgumentParser(prog="hover_record", description=main.__doc__)
+    ap.add_argument("mcap", type=Path, help="output file (.mcap)")
+    ap.add_argument("--namespaces", nargs="*", default=[""], help="vehicle namespaces (default: none)")
+    ap.add_argument("--clock", action="store_true", help="record /clock too")
+    argv = sys.argv[1:] if args is None else args
+    ros_args = []
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        argv, ros_args = argv[:i], argv[i:]
+    opts = ap.parse_args(argv)
+    sys.exit(run_node(lambda: Recorder(opts.namespaces, opts.mcap, opts.clock), "hover_record",
+                      [sys.argv[0], *ros_args]))

@@ -76,7 +76,14 @@ class CommandGate:
     dynamics, not here. When no command was accepted for ``timeout_s`` the
     policy applies: ``hover`` gives every rotor ``hover_rad_s``, ``hold``
     keeps the last valid command, ``min`` gives ``min_rad_s``.
+
+    Lockstep asks for the command that answers a given sample
+    (:meth:`command_for`): the first valid command carrying that sample's
+    stamp, so a late duplicate or a controller's failsafe message sent in
+    between never replaces it.
     """
+
+    _KEEP_STAMPS = 16  # answers remembered for command_for
 
     def __init__(self, *, hover_rad_s: float, min_rad_s: float, timeout_s: float, policy: str) -> None:
         if policy not in STALE_POLICIES:
@@ -87,11 +94,13 @@ class CommandGate:
         self.policy = policy
         self._last: Optional[tuple[float, float, float, float]] = None
         self._last_time_s = -math.inf
+        self._answers: dict[int, tuple[float, float, float, float]] = {}
         self.rejected = 0
         self.accepted = 0
 
-    def offer(self, speeds: Sequence[float], now_s: float) -> Optional[str]:
-        """Offer a command received at ``now_s``; returns None or why it was rejected."""
+    def offer(self, speeds: Sequence[float], now_s: float, stamp_ns: Optional[int] = None) -> Optional[str]:
+        """Offer a command received at ``now_s`` answering the sample ``stamp_ns``;
+        returns None or why it was rejected."""
         reason = _command_problem(speeds)
         if reason is not None:
             self.rejected += 1
@@ -99,7 +108,19 @@ class CommandGate:
         self._last = (float(speeds[0]), float(speeds[1]), float(speeds[2]), float(speeds[3]))
         self._last_time_s = now_s
         self.accepted += 1
+        if stamp_ns is not None and stamp_ns not in self._answers:
+            self._answers[stamp_ns] = self._last
+            if len(self._answers) > self._KEEP_STAMPS:
+                del self._answers[next(iter(self._answers))]
         return None
+
+    def has_answer(self, stamp_ns: int) -> bool:
+        return stamp_ns in self._answers
+
+    def command_for(self, stamp_ns: int, now_s: float) -> tuple[float, float, float, float]:
+        """The answer to sample ``stamp_ns`` if one arrived, else :meth:`command`."""
+        answer = self._answers.get(stamp_ns)
+        return answer if answer is not None else self.command(now_s)
 
     def is_stale(self, now_s: float) -> bool:
         return self._last is None or now_s - self._last_time_s > self.timeout_s

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import threading
 import time
+from typing import Optional
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
@@ -61,7 +62,6 @@ class SimNode(Node):
         self._build_sim(self.params.values["quad"])
         self._wind = WindGate(timeout_s=self.settings.wind_timeout_s, limit_m_s=_WIND_LIMIT_M_S)
         self._wind_stamp_ns = -1
-        self._cmd_stamp_ns = -1
         self._inputs_arrived = threading.Event()
         self._stop = threading.Event()
         self.stats = PeriodStats(self.settings.dt_s)
@@ -103,12 +103,11 @@ class SimNode(Node):
             self.get_logger().warning("vehicle parameters changed: they apply after a restart")
 
     def _on_command(self, msg: MotorSpeeds) -> None:
-        problem = self._gate.offer(msg.rotor_speeds_rad_s, self.sim.time_s)
+        problem = self._gate.offer(msg.rotor_speeds_rad_s, self.sim.time_s, stamp_to_ns(msg.header.stamp))
         if problem is not None:
             self.get_logger().warning(f"rejected motor command: {problem}; keeping the last valid one",
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
-        self._cmd_stamp_ns = stamp_to_ns(msg.header.stamp)
         self._inputs_arrived.set()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
@@ -165,7 +164,7 @@ class SimNode(Node):
             stamp_ns = self._wait_for_inputs(k)
             if stamp_ns is None:
                 return
-            if not self._advance():
+            if not self._advance(stamp_ns):
                 return
             k += 1
             now = time.monotonic_ns()
@@ -207,15 +206,19 @@ class SimNode(Node):
         return None
 
     def _have_inputs_for(self, stamp_ns: int) -> bool:
-        if self._cmd_stamp_ns != stamp_ns:
+        if not self._gate.has_answer(stamp_ns):
             return False
         return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
 
-    def _advance(self) -> bool:
-        """One physics step with the current inputs; False (and shutdown) if it went bad."""
+    def _advance(self, stamp_ns: Optional[int] = None) -> bool:
+        """One physics step; False (and shutdown) if it went bad.
+
+        Lockstep passes the stamp of the sample just answered, and the step
+        uses the command that answered it; real time uses the latest command.
+        """
         now = self.sim.time_s
-        self.sim.step(self._gate.command(now), self._wind.wind(now), self.settings.dt_s,
-                      self.settings.substeps)
+        cmd = self._gate.command(now) if stamp_ns is None else self._gate.command_for(stamp_ns, now)
+        self.sim.step(cmd, self._wind.wind(now), self.settings.dt_s, self.settings.substeps)
         if not self.sim.is_finite():
             self.get_logger().fatal(f"state became non-finite at t={now:.4f} s: {self.sim.state}; stopping")
             self._fail()

@@ -9,8 +9,10 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
 
 # Streams produced at the sim rate (pose, altitude, odom) and the command
 # answering each sample. Reliable so that lockstep never loses a step and a
-# count of messages is meaningful; shallow so a slow reader never delays.
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+# count of messages is meaningful; KEEP_LAST (never blocks the sim) with 0.4 s of
+# history at 500 Hz, so a reader that falls behind for a moment (a recorder)
+# catches up instead of losing samples.
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
 
