@@ -159,6 +159,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     """Start the nodes, follow the run until the scenario's end, stop them."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
     from fuzzy_hover_control.recorder import RunMonitor
 
@@ -172,7 +173,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     mcap = None
     if args.record is not None:
         mcap = Path(args.record) if args.record else out_dir / f"run-{kind}.mcap"
-    rclpy.init()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)  # Ctrl-C: KeyboardInterrupt, our cleanup
     monitor = RunMonitor(namespaces)
     executor = SingleThreadedExecutor()
     executor.add_node(monitor)

@@ -184,18 +184,27 @@ def wind_sample(m: Vector3Stamped) -> tuple[float, float]:
 
 def samples_from_mcap(path: Path, namespaces: list[str]) -> dict[str, tuple[list, list, list]]:
     """(altitude, controller state, wind) samples per namespace, read back from a recording."""
-    from mcap_ros2.reader import read_ros2_messages
-
     out = {ns: ([], [], []) for ns in namespaces}
     kinds = {topics.ALTITUDE: (0, altitude_sample), topics.CONTROLLER_STATE: (1, state_sample),
              topics.WIND: (2, wind_sample)}
     for ns in namespaces:
         base = f"/{ns}/" if ns else "/"
         wanted = {base + name: kind for name, kind in kinds.items()}
-        for msg in read_ros2_messages(str(path), topics=list(wanted)):
-            index, convert = wanted[msg.channel.topic]
-            out[ns][index].append(convert(msg.ros_msg))
+        for channel, msg in read_messages(path, list(wanted)):
+            index, convert = wanted[channel]
+            out[ns][index].append(convert(msg))
     return out
+
+
+def read_messages(path: Path, topic_names=None):
+    """(topic, decoded message) of every message in a recording, in log order."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, _, msg in reader.iter_decoded_messages(topics=topic_names):
+            yield channel.topic, msg
 
 
 def main(args=None) -> None:
