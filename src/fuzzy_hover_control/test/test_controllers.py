@@ -1,103 +1,47 @@
-"""Controllers: closed loop against a local 1-D plant (and QuadSim), PD presets,
-PID anti-windup, derivative estimation, non-finite inputs."""
+"""Controllers: a few closed-loop findings (headless.fly on QuadSim, metrics.step_metrics),
+PD presets, PID anti-windup, derivative estimation, non-finite inputs. The paper
+comparison (fuzzy PD settling, Corke overshoot, ...) is in test_closed_loop.py."""
 
 import math
 
-import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from fuzzy_hover_control.core.controllers import (PD, PID, ControlOutput, FuzzyPD,
                                                   FuzzyPDParams, PDParams, PIDParams,
                                                   make_controller)
+from fuzzy_hover_control.core.compare import DT_S, step_scenario
 from fuzzy_hover_control.core.derivative import RateEstimator
+from fuzzy_hover_control.core.headless import evaluate, fly
 
 M, B, G = 4.0, 1.2953e-5, 9.81  # kg, N s^2, m/s^2
 
 
-def plant_1d(controller, setpoint, duration=25.0, dt=0.001, period=0.005):
-    """zdd = 4 b w^2 / m - g, w in [700, 1000] rad/s, ground at 0."""
-    z = v = 0.0
-    ts, zs = [], []
-    controller.reset()
-    w = controller.update(0.0, z, setpoint).rotor_speed_rad_s
-    every = int(round(period / dt))
-    for k in range(int(duration / dt) + 1):
-        t = k * dt
-        if k and k % every == 0:
-            w = controller.update(t, z, setpoint).rotor_speed_rad_s
-        ts.append(t)
-        zs.append(z)
-        w_c = min(max(w, 700.0), 1000.0)
-        a = 4 * B * w_c ** 2 / M - G
-        if z <= 0.0 and v <= 0.0 and a <= 0.0:
-            z = v = 0.0
-            continue
-        z, v = z + v * dt + 0.5 * a * dt * dt, v + a * dt
-        if z < 0.0:
-            z = v = 0.0
-    return np.array(ts), np.array(zs)
-
-
-def metrics(t, z, sp):
-    frac = z / sp
-    overshoot = max(0.0, frac.max() - 1.0) * 100
-    outside = np.flatnonzero(np.abs(frac - 1.0) > 0.02)
-    settled = outside.size == 0 or outside[-1] < len(t) - 1
-    settle = t[outside[-1] + 1] if outside.size and settled else (0.0 if settled else math.nan)
-    rise = t[np.argmax(frac >= 0.9)] - t[np.argmax(frac >= 0.1)]
-    return rise, settle, overshoot
-
-
-@pytest.mark.parametrize("setpoint", [1.0, 8.0])
-def test_fuzzy_pd_default_settles_without_overshoot(setpoint):
-    t, z = plant_1d(FuzzyPD(), setpoint)
-    rise, settle, ovs = metrics(t, z, setpoint)
-    print(f"\nfuzzy_pd 0->{setpoint:g} m: rise {rise:.2f} s, settling {settle:.2f} s, "
-          f"overshoot {ovs:.2f} % (paper: {'1.15/1.94' if setpoint == 1 else '4.02/8.975'} s, 0 %)")
-    assert math.isfinite(settle) and settle < 10.0
-    assert ovs <= 1.0
-    assert abs(z[-1] - setpoint) < 0.02 * setpoint
-
-
-@pytest.mark.parametrize("setpoint", [1.0, 8.0])
-def test_fuzzy_pd_on_quadsim(setpoint):
-    dyn = pytest.importorskip("quad_sim.core.dynamics")
-    from quad_sim.core.params import QuadParams
-    sim = dyn.QuadSim(QuadParams())
-    c = FuzzyPD()
-    ts, zs = [], []
-    for k in range(int(25 / 0.005)):
-        t = k * 0.005
-        w = c.update(t, sim.altitude_m, setpoint).rotor_speed_rad_s
-        ts.append(t)
-        zs.append(sim.altitude_m)
-        sim.step((w,) * 4, (0.0, 0.0, 0.0), 0.005)
-    rise, settle, ovs = metrics(np.array(ts), np.array(zs), setpoint)
-    print(f"\nQuadSim fuzzy_pd 0->{setpoint:g} m: rise {rise:.2f} s, settling {settle:.2f} s, "
-          f"overshoot {ovs:.2f} %")
-    assert math.isfinite(settle) and ovs <= 1.0
+def climb(controller, setpoint_m, duration_s=30.0):
+    """Step metrics of ``controller`` climbing from the ground to ``setpoint_m``,
+    flown by the one headless loop (QuadSim at 500 Hz) and measured by
+    :func:`metrics.step_metrics` (2 % band)."""
+    sc = step_scenario(setpoint_m, duration_s)
+    trace = fly(sc, controller, controller.quad, dt_s=DT_S)
+    return evaluate(trace, sc).step
 
 
 def test_centroid_variant_does_not_settle():
     """Finding: with the paper's literal sets the centroid curve has ~zero
     slope at e = 0 (P and D), so the loop has no stiffness/damping there."""
-    t, z = plant_1d(FuzzyPD(FuzzyPDParams(defuzz="centroid")), 1.0)
-    rise, settle, ovs = metrics(t, z, 1.0)
-    assert ovs > 5.0 or not math.isfinite(settle)
+    m = climb(FuzzyPD(FuzzyPDParams(defuzz="centroid")), 1.0)
+    assert m.overshoot_pct > 5.0 or not math.isfinite(m.settling_time_s)
 
 
-def test_pd_corke_overshoots_about_18_percent():
+def test_pd_corke_preset_gains():
     c = PD(PDParams(preset="corke"))
     assert (c.kp, c.kd) == (40.0, 40.0)
-    _, _, ovs = metrics(*plant_1d(c, 1.0), 1.0)
-    assert 12.0 <= ovs <= 25.0
 
 
 def test_pd_loop_shaping_reproduces_paper_climb():
-    t, z = plant_1d(PD(), 8.0, duration=40.0)
-    rise, settle, _ = metrics(t, z, 8.0)
-    assert_allclose((rise, settle), (5.804, 13.9), atol=0.15)
+    """LOOP_SHAPING_DESIGN was fitted to the paper's 0 -> 8 m climb on this loop."""
+    m = climb(PD(), 8.0, duration_s=40.0)
+    assert_allclose((m.rise_time_s, m.settling_time_s), (5.804, 13.9), atol=0.15)
 
 
 def test_command_is_hover_plus_parts_and_clamped():
@@ -162,6 +106,30 @@ def test_nonfinite_inputs_give_safe_command(kind, bad):
     assert c.update(0.02, 1.0, 1.0).valid
 
 
+@pytest.mark.parametrize("kind,params", [
+    ("fuzzy_pd", {}), ("fuzzy_pd", {"defuzz": "centroid"}), ("pd", {}),
+    ("pd", {"preset": "custom", "kp_rad_s_per_m": 1e5, "kd_rad_per_m": 1e5}),
+    ("pid", {}), ("pid", {"integral_zone_m": 0.0, "ki_rad_s2_per_m": 0.0})])
+def test_absurd_finite_inputs_never_give_nonfinite_output(kind, params):
+    """Huge finite altitudes and stamps overflow e, de/dt or kp e: the safe
+    command answers, every field stays finite, and control resumes."""
+    c = make_controller(kind, params)
+    seq = [(0.0, 0.0), (1e-9, 1e308), (2e-9, -1e308), (3e-9, 1e308), (1e9, -1e308),
+           (1e9 + 1e-9, 1.7e308), (2e9, 1e6), (2e9 + 0.002, -5.0)]
+    for t, z in seq:
+        out = c.update(t, z, 8.0)
+        assert all(math.isfinite(v) for v in out[:6]), (t, z, out)
+        assert c.min_rad_s <= out.rotor_speed_rad_s <= c.max_rad_s
+    assert c.update(2e9 + 0.004, 1.0, 8.0).valid
+
+
+def test_rate_estimator_rejects_overflow():
+    r = RateEstimator(cutoff_hz=0.0)
+    r.update(0.0, 0.0)
+    assert r.update(1e-300, 1e10) == 0.0 and r.rejected == 1  # quotient overflows
+    assert_allclose(r.update(1.0, 2.0), 2.0)  # history kept from (0, 0)
+
+
 def test_params_validation_and_factory():
     with pytest.raises(ValueError, match="error_points_m"):
         FuzzyPDParams(error_points_m=(1.0, 0.0, 2.0))
@@ -175,11 +143,3 @@ def test_params_validation_and_factory():
         make_controller("fuzzy_pd", {"error_rang_m": 3})
     c = make_controller("fuzzy_pd", {"defuzz": "centroid", "error_points_m": [-5, 0, 5]})
     assert c.params.error_points_m == (-5, 0, 5) and c.p_part.defuzz == "centroid"
-
-
-def test_print_comparison_table():
-    """pytest -s prints every controller next to the paper's numbers."""
-    from fuzzy_hover_control.core.compare import report
-    text = report(plants=("1d", "quadsim"))
-    print("\n" + text)
-    assert "fuzzy_pd" in text

@@ -106,7 +106,7 @@ def test_general_path_against_fine_numeric_integration():
     for x in (-0.9, -0.3, 0.0, 0.4, 0.95):
         a = s.strengths(x)
         agg = np.max([np.minimum(mu, h) for mu, h in zip(mus, a)], axis=0)
-        ref = np.trapz(agg * grid, grid) / np.trapz(agg, grid)
+        ref = np.trapezoid(agg * grid, grid) / np.trapezoid(agg, grid)
         assert_allclose(s(x), ref, atol=1e-6)
 
 

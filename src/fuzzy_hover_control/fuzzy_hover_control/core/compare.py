@@ -1,23 +1,33 @@
 """Closed-loop comparison of all controllers with the paper's numbers.
 
 Run ``python -m fuzzy_hover_control.core.compare`` (needs quad_sim on the
-path). Prints rise (10-90 %), settling (2 % band) and overshoot for a
-0 -> 1 m step and a 0 -> 8 m climb from the ground, on the 1-D plant and on
-the full ``QuadSim`` model, next to the paper's section 5 values, plus the
-fuzzy-part evaluation time.
+path). Every controller flies two scenarios with :func:`.headless.fly` -- the
+loop the nodes run in lockstep, on the full ``QuadSim`` model at 500 Hz
+(dt 2 ms) -- a 0 -> 1 m step and a 0 -> 8 m climb from the ground, without
+gust. Rise (10-90 %), settling (2 % band) and overshoot come from
+:func:`.metrics.step_metrics` and are printed next to the paper's section 5
+values, followed by the fuzzy-part evaluation time.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Optional
+from typing import NamedTuple, Optional
 
-from .altitude_plant import AltitudePlant1D, QuadSimPlant, run_step
+from quad_sim.core.params import QuadParams
+
 from .controllers import loop_shaping_gains, make_controller
+from .headless import evaluate as evaluate_run
+from .headless import fly
 from .mamdani import benchmark
-from .step_response import StepMetrics, step_metrics
+from .metrics import StepMetrics
+from .scenario import Scenario
 
-__all__ = ["CASES", "PAPER", "evaluate", "report", "fit_loop_shaping", "main"]
+__all__ = ["CASES", "PAPER", "DT_S", "SETPOINTS_M", "Row", "step_scenario", "evaluate", "table",
+           "format_table", "report", "fit_loop_shaping", "main"]
+
+DT_S = 0.002  # the sim's step at rate_hz = 500 [s]
+SETPOINTS_M = (1.0, 8.0)
 
 #: (label, kind, overrides)
 CASES = (
@@ -32,37 +42,64 @@ PAPER = {(1.0, "fuzzy_pd"): (1.15, 1.94, 0.0), (8.0, "fuzzy_pd"): (4.02, 8.975, 
          (8.0, "pd loop_shaping"): (5.804, 13.9, float("nan"))}
 
 
-def evaluate(kind: str, overrides: dict, setpoint_m: float, plant: str = "1d",
-             duration_s: float = 30.0) -> StepMetrics:
-    """Metrics of one closed-loop run from rest on the ground (plant '1d' or 'quadsim')."""
-    c = make_controller(kind, **overrides)
-    p = AltitudePlant1D(c.quad) if plant == "1d" else QuadSimPlant(c.quad)
-    t, z, _ = run_step(c, setpoint_m, duration_s, plant=p, dt_s=0.001 if plant == "1d" else 0.005,
-                       control_period_s=0.005)
-    return step_metrics(t, z, 0.0, setpoint_m)
+def step_scenario(setpoint_m: float, duration_s: float = 30.0) -> Scenario:
+    """A climb from rest on the ground at the paper's (x, y) = (-1, 0) to
+    ``setpoint_m``, no gust."""
+    return Scenario(name=f"step_{setpoint_m:g}m", duration_s=duration_s,
+                    description=f"0 -> {setpoint_m:g} m from the ground, no gust",
+                    initial_position_m=(-1.0, 0.0, 0.0), setpoint_m=setpoint_m, gust=None)
+
+
+def evaluate(kind: str, overrides: dict, setpoint_m: float, duration_s: float = 30.0,
+             quad: Optional[QuadParams] = None, dt_s: float = DT_S) -> StepMetrics:
+    """Step metrics (2 % band) of ``kind`` flying :func:`step_scenario` headless."""
+    sc = step_scenario(setpoint_m, duration_s)
+    trace = fly(sc, make_controller(kind, quad=quad, **overrides), quad, dt_s=dt_s)
+    return evaluate_run(trace, sc).step
+
+
+class Row(NamedTuple):
+    """One line of the comparison: a controller flying one step."""
+
+    label: str
+    kind: str
+    setpoint_m: float
+    metrics: StepMetrics
+    paper: Optional[tuple]  # (rise s, settling s, overshoot %) of the paper, or None
+
+
+def paper_numbers(label: str, setpoint_m: float) -> Optional[tuple]:
+    """The paper's (rise, settling, overshoot) for a row of :data:`CASES`, if it has any."""
+    return PAPER.get((setpoint_m, "fuzzy_pd" if label.startswith("fuzzy_pd (height") else label))
+
+
+def table(cases=CASES, setpoints_m=SETPOINTS_M) -> list:
+    """Fly every case at every setpoint: a list of :class:`Row`."""
+    return [Row(label, kind, sp, evaluate(kind, ov, sp), paper_numbers(label, sp))
+            for label, kind, ov in cases for sp in setpoints_m]
 
 
 def _fmt(x: float) -> str:
     return "   -  " if math.isnan(x) else f"{x:6.2f}"
 
 
-def report(plants=("1d", "quadsim")) -> str:
-    """The comparison table as text."""
-    lines = []
-    for plant in plants:
-        lines.append(f"plant: {plant}   (rise 10-90 % [s], settling 2 % [s], overshoot [%])")
-        lines.append(f"{'controller':28s} {'step':>5s} {'rise':>6s} {'settle':>6s} {'ovs%':>6s}"
-                     f"   paper: {'rise':>6s} {'settle':>6s}")
-        for label, kind, ov in CASES:
-            for sp in (1.0, 8.0):
-                m = evaluate(kind, ov, sp, plant)
-                key = (sp, "fuzzy_pd" if label.endswith("default)") else label)
-                pr = PAPER.get(key)
-                ref = f"   paper: {_fmt(pr[0])} {_fmt(pr[1])}" if pr else ""
-                lines.append(f"{label:28s} {sp:5.0f} {_fmt(m.rise_s)} {_fmt(m.settling_s)} "
-                             f"{m.overshoot_pct:6.2f}{ref}")
-        lines.append("")
-    c = make_controller("fuzzy_pd")
+def format_table(rows) -> str:
+    """Rows as text, the paper's numbers (where it gives them) beside ours."""
+    lines = [f"QuadSim at {1.0 / DT_S:g} Hz, headless.fly  (rise 10-90 % [s], settling 2 % [s], "
+             "overshoot [%])",
+             f"{'controller':28s} {'step':>5s} {'rise':>6s} {'settle':>6s} {'ovs%':>6s}"
+             f"   paper: {'rise':>6s} {'settle':>6s}"]
+    for r in rows:
+        m = r.metrics
+        ref = f"   paper: {r.paper[0]:6.3f} {r.paper[1]:6.3f}" if r.paper else ""
+        lines.append(f"{r.label:28s} {r.setpoint_m:5.0f} {_fmt(m.rise_time_s)} "
+                     f"{_fmt(m.settling_time_s)} {m.overshoot_pct:6.2f}{ref}")
+    return "\n".join(lines)
+
+
+def report(cases=CASES) -> str:
+    """The comparison table and the fuzzy-part evaluation times, as text."""
+    lines = [format_table(table(cases)), ""]
     for name in ("height", "centroid"):
         c = make_controller("fuzzy_pd", defuzz=name)
         tp, td = benchmark(c.p_part), benchmark(c.d_part)
@@ -70,9 +107,10 @@ def report(plants=("1d", "quadsim")) -> str:
     return "\n".join(lines)
 
 
-def fit_loop_shaping(x0=(0.5, 60.0)):
+def fit_loop_shaping(x0=(0.6, 65.0)):
     """Fit (crossover rad/s, phase margin deg) of the loop-shaping PD to the
-    paper's 8 m climb (rise 5.804 s, settling 13.9 s) on the 1-D plant."""
+    paper's 8 m climb (rise 5.804 s, settling 13.9 s), flown headless on
+    QuadSim at 500 Hz; returns the optimum ``[wc, pm]``."""
     from scipy.optimize import minimize
 
     def cost(x):
@@ -81,9 +119,9 @@ def fit_loop_shaping(x0=(0.5, 60.0)):
             return 1e3
         m = evaluate("pd", {"preset": "custom", "kp_rad_s_per_m": kp, "kd_rad_per_m": kd}, 8.0,
                      duration_s=40.0)
-        if math.isnan(m.settling_s):
+        if math.isnan(m.settling_time_s) or math.isnan(m.rise_time_s):
             return 1e3
-        return ((m.rise_s - 5.804) / 5.804) ** 2 + ((m.settling_s - 13.9) / 13.9) ** 2
+        return ((m.rise_time_s - 5.804) / 5.804) ** 2 + ((m.settling_time_s - 13.9) / 13.9) ** 2
 
     return minimize(cost, x0, method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-8}).x
 

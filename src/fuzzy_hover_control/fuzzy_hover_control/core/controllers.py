@@ -21,7 +21,9 @@ kick at every step.
 Non-finite ``t_s``, altitude or setpoint never yields a non-finite command:
 ``update`` returns the hover speed (clamped to the limits) with
 ``valid=False`` and zero error/parts, and leaves the controller state
-untouched.
+untouched. The same safe output answers finite but absurd inputs whose
+error, rate or parts overflow (e.g. altitudes of 1e308 m): every field of
+every ``ControlOutput`` is finite.
 """
 
 from __future__ import annotations
@@ -168,8 +170,12 @@ class _AltitudeController:
             return self.safe_output()
         edot = -self._rate.update(t_s, altitude_m)
         e = setpoint_m - altitude_m
+        if not (math.isfinite(e) and math.isfinite(edot)):
+            return self.safe_output()
         up, ud, ui = self._parts(t_s, e, edot)
         raw = self.hover_rad_s + up + ud + ui
+        if not (math.isfinite(up) and math.isfinite(ud) and math.isfinite(raw)):
+            return self.safe_output()  # overflow (absurd input or gains)
         w = self.min_rad_s if raw < self.min_rad_s else self.max_rad_s if raw > self.max_rad_s \
             else raw
         sat = raw != w
@@ -203,10 +209,13 @@ def loop_shaping_gains(crossover_rad_s: float, phase_margin_deg: float,
 #: Loop-shaping design point (crossover wc, phase margin PM of
 #: L = 4 nu (kp + kd s) / s^2). The paper gives only the comparator's 0 -> 8 m
 #: climb (rise 5.804 s, settling 13.9 s); (wc, PM) were fitted to those two
-#: numbers by Nelder-Mead on the 1-D plant with the rotor limits 700..1000
-#: rad/s (compare.fit_loop_shaping): wc = 0.655 rad/s, PM = 68.2 deg, i.e.
-#: kp = 7.07 rad/s/m, kd = 27.0 rad/s/(m/s); overshoot then 2.4 %.
-LOOP_SHAPING_DESIGN = {"crossover_rad_s": 0.655, "phase_margin_deg": 68.2}
+#: numbers by Nelder-Mead (compare.fit_loop_shaping) flying the climb with
+#: headless.fly on the full QuadSim (drag, ground, rotor limits 700..1000
+#: rad/s) at 500 Hz: wc = 0.6436 rad/s, PM = 65.62 deg, i.e. kp = 7.58
+#: rad/s/m, kd = 26.0 rad/s/(m/s); rise 5.805 s, settling 13.90 s, overshoot
+#: 2.6 %. (The earlier fit on a drag-free 1-D plant, wc = 0.655, PM = 68.2,
+#: gives rise 6.48 s / settling 9.84 s on QuadSim.)
+LOOP_SHAPING_DESIGN = {"crossover_rad_s": 0.6436, "phase_margin_deg": 65.62}
 PD_PRESETS = {
     # Corke RTB 9.x sl_quadrotor altitude loop: w = sat(w0 + 40 e - 40 hdot).
     "corke": (40.0, 40.0),
@@ -325,6 +334,8 @@ class PID(_AltitudeController):
             return
         lim = self.params.integral_limit_rad_s
         i = self.integral_rad_s + self.params.ki_rad_s2_per_m * e * (t_s - t_last)
+        if math.isnan(i):
+            return  # 0 * inf on absurd input: keep the integral
         self.integral_rad_s = -lim if i < -lim else lim if i > lim else i
 
 

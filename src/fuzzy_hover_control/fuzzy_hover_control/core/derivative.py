@@ -10,6 +10,8 @@ Sample handling (``update`` returns the current estimate in every case):
 
 * first accepted sample: rate 0 (no history);
 * non-finite value or stamp: rejected, estimate held;
+* a sample whose difference quotient or filtered estimate would not be
+  finite (huge finite values, overflow): rejected, estimate and history held;
 * repeated stamp (``t == t_last``): ignored, estimate held;
 * out-of-order stamp (``t < t_last``): dropped, estimate held;
 * gap longer than ``max_gap_s``: the filter state is replaced by the raw
@@ -71,9 +73,12 @@ class RateEstimator:
             self.dropped += 1
             return self.rate
         raw = (x - self._x) / dt
-        self._t, self._x = t_s, x
         if dt > self.max_gap_s or self._tau == 0.0:
-            self.rate = raw
+            rate = raw
         else:
-            self.rate += (1.0 - math.exp(-dt / self._tau)) * (raw - self.rate)
+            rate = self.rate + (1.0 - math.exp(-dt / self._tau)) * (raw - self.rate)
+        if not math.isfinite(rate):  # overflow on absurd (finite) samples
+            self.rejected += 1
+            return self.rate
+        self._t, self._x, self.rate = t_s, x, rate
         return self.rate

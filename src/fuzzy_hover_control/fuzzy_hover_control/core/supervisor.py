@@ -14,6 +14,12 @@ watchdog tick, which command goes out:
 
 Each change of mode is reported once (``Decision.mode_changed``), so the
 node logs it once.
+
+A runtime parameter change swaps controller and settings with
+:meth:`AltitudeSupervisor.reconfigure`: mode, freshness clock and setpoint
+survive it (a failsafe stays a failsafe), except that a changed
+``target_altitude_m`` becomes the setpoint and a setpoint above a lowered
+``max_altitude_m`` is brought down to it.
 """
 
 from __future__ import annotations
@@ -55,6 +61,13 @@ class ControllerSettings:
                              f"'max_altitude_m' = {self.max_altitude_m!r}")
 
 
+def failsafe_output(settings: ControllerSettings, quad: QuadParams) -> ControlOutput:
+    """The failsafe command: hover - failsafe_margin_rad_s, clamped to the rotor limits."""
+    w = hover_rotor_speed_rad_s(quad) - settings.failsafe_margin_rad_s
+    w = min(max(w, quad.min_rotor_speed_rad_s), quad.max_rotor_speed_rad_s)
+    return ControlOutput(w, 0.0, 0.0, 0.0, 0.0, 0.0, False, False)
+
+
 class Decision(NamedTuple):
     """What to send: the controller output and the mode it was made in."""
 
@@ -78,12 +91,26 @@ class AltitudeSupervisor:
         self.controller = controller
         self.settings = settings
         self.setpoint_m = settings.target_altitude_m
-        w = hover_rotor_speed_rad_s(quad) - settings.failsafe_margin_rad_s
-        w = min(max(w, quad.min_rotor_speed_rad_s), quad.max_rotor_speed_rad_s)
-        self.failsafe_output = ControlOutput(w, 0.0, 0.0, 0.0, 0.0, 0.0, False, False)
+        self.failsafe_output = failsafe_output(settings, quad)
         self.mode = "idle"  # until the first sample: nothing to control on yet
         self._last_fresh_s = -math.inf
         self.last_altitude_m = 0.0  # last finite altitude seen [m] (for the state message)
+
+    def reconfigure(self, controller, settings: ControllerSettings,
+                    quad: QuadParams) -> Optional[str]:
+        """Swap in a new controller and settings at run time (see the module
+        notes); returns a note when the setpoint changed, else None."""
+        old = self.settings
+        self.controller = controller
+        self.settings = settings
+        self.failsafe_output = failsafe_output(settings, quad)
+        if settings.target_altitude_m != old.target_altitude_m:
+            self.setpoint_m = settings.target_altitude_m
+            return f"setpoint {self.setpoint_m:g} m (target_altitude_m changed)"
+        if self.setpoint_m > settings.max_altitude_m:
+            self.setpoint_m = settings.max_altitude_m
+            return f"setpoint lowered to max_altitude_m = {self.setpoint_m:g} m"
+        return None
 
     def set_setpoint(self, setpoint_m: float) -> Optional[str]:
         """Accept a new setpoint [m]; returns why it was refused, or None."""

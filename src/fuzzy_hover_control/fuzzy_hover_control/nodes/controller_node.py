@@ -44,19 +44,31 @@ class ControllerNode(Node):
         self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
         self.create_subscription(Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint,
                                  topics.LATCHED_QOS)
+        self._watchdog = None
+        self._start_watchdog()
+
+    def _start_watchdog(self) -> None:
         # The watchdog runs on the wall clock: with use_sim_time a dead sim also stops sim time.
-        self.create_timer(1.0 / self.sup.settings.watchdog_rate_hz, self._on_watchdog,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if self._watchdog is not None:
+            self.destroy_timer(self._watchdog)
+        self._watchdog_rate_hz = self.sup.settings.watchdog_rate_hz
+        self._watchdog = self.create_timer(1.0 / self._watchdog_rate_hz, self._on_watchdog,
+                                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _build(self) -> None:
-        """(Re)build the controller from the parameters; keeps the current setpoint."""
+        """(Re)build the controller from the parameters; mode, setpoint and the
+        freshness clock carry over (AltitudeSupervisor.reconfigure)."""
         v = self.params.values
         settings: ControllerSettings = v["settings"]
-        old = getattr(self, "sup", None)
         controller = make_controller(settings.controller, v[settings.controller], v["quad"])
-        self.sup = AltitudeSupervisor(controller, settings, v["quad"])
-        if old is not None:
-            self.sup.set_setpoint(old.setpoint_m)
+        if getattr(self, "sup", None) is None:
+            self.sup = AltitudeSupervisor(controller, settings, v["quad"])
+        else:
+            note = self.sup.reconfigure(controller, settings, v["quad"])
+            if note is not None:
+                self.get_logger().info(note)
+            if settings.watchdog_rate_hz != self._watchdog_rate_hz:
+                self._start_watchdog()
         self.get_logger().info(
             f"{settings.controller} controller, setpoint {self.sup.setpoint_m:g} m, hover "
             f"{controller.hover_rad_s:.1f} rad/s, rotor limits [{controller.min_rad_s:g}, "
@@ -83,8 +95,11 @@ class ControllerNode(Node):
     # ---------------------------------------------------------------- publish
     def _send(self, d: Decision, stamp) -> None:
         if d.mode_changed:
-            log = self.get_logger().warning if d.mode == "failsafe" else self.get_logger().info
-            log(f"mode {d.mode}: {d.reason}")
+            # One call site per severity: rclpy refuses a severity change at a call site.
+            if d.mode == "failsafe":
+                self.get_logger().warning(f"mode failsafe: {d.reason}")
+            else:
+                self.get_logger().info(f"mode {d.mode}: {d.reason}")
         out = d.output
         cmd = MotorSpeeds()
         cmd.header.stamp = stamp

@@ -1,0 +1,296 @@
+"""controller_node as a real process over DDS (each test in its own ROS domain).
+
+With a real sim_node: the climb to the setpoint, setpoint changes on the
+topic, failsafe when the sim stops and recovery when it comes back. With the
+test publishing the altitude itself: one command per sample with the
+sample's stamp, hostile samples, and runtime parameter changes. Every wait
+is on a condition (matched endpoints, a received message, a log line).
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import time
+from collections import Counter
+
+import pytest
+import yaml
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from std_msgs.msg import Float64
+
+from builtin_interfaces.msg import Time
+from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
+from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.ros import topics
+
+pytestmark = pytest.mark.dds
+
+HOVER = hover_rotor_speed_rad_s(QuadParams())
+FAILSAFE = HOVER - 20.0  # hover.yaml: failsafe_margin_rad_s = 20 -> 850.26 rad/s
+STATE_FLOATS = [name for name, kind in ControllerState.get_fields_and_field_types().items()
+                if kind == "double"]
+
+
+class Recorder:
+    """Every message of a topic with its (monotonic) arrival time."""
+
+    def __init__(self, ros, msg_type, topic, qos=topics.STREAM_QOS):
+        self.msgs: list = []
+        self.times: list[float] = []
+        self.sub = ros.node.create_subscription(msg_type, topic, self._on, qos)
+
+    def _on(self, msg) -> None:
+        self.msgs.append(msg)
+        self.times.append(time.monotonic())
+
+    @property
+    def last(self):
+        return self.msgs[-1] if self.msgs else None
+
+    def since(self, i: int) -> list:
+        return self.msgs[i:]
+
+
+def controller_params(tmp_path, **values) -> str:
+    """A second params file for controller_node (its section beats hover.yaml's)."""
+    path = tmp_path / "controller_overrides.yaml"
+    path.write_text(yaml.safe_dump({"controller_node": {"ros__parameters": values}}))
+    return str(path)
+
+
+def start_controller(ros, hover_yaml, **values):
+    extra = ("--params-file", controller_params(ros.tmp_path, **values)) if values else ()
+    return ros.start("controller_node", *extra, params_file=hover_yaml)
+
+
+def stamp_key(stamp) -> tuple[int, int]:
+    return (stamp.sec, stamp.nanosec)
+
+
+def state_is_finite(s: ControllerState) -> bool:
+    return all(math.isfinite(getattr(s, f)) for f in STATE_FLOATS)
+
+
+# --------------------------------------------------------------- with sim_node
+
+def test_climbs_to_setpoint_and_holds_it(ros, hover_yaml):
+    target = 2.0
+    state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
+    ros.start("sim_node", params_file=hover_yaml)
+    start_controller(ros, hover_yaml, target_altitude_m=target)
+    band = 0.02 * target
+
+    def in_band():
+        s = state.last
+        return s is not None and s.mode == "control" and abs(s.altitude_m - target) <= band
+    ros.spin_until(in_band, 25.0, f"the vehicle inside 2 % of {target} m")
+    i = len(state.msgs)
+    t_in = time.monotonic()
+    ros.spin_until(lambda: time.monotonic() - t_in >= 1.5 and len(state.msgs) - i >= 300,
+                   10.0, "1.5 s of controller state while holding")
+    held = state.since(i)
+    worst = max(abs(s.altitude_m - target) for s in held)
+    assert worst <= band, f"left the 2 % band while holding: {worst:.4f} m off"
+    assert all(s.mode == "control" and s.controller == "fuzzy_pd" and s.setpoint_m == target
+               and state_is_finite(s) for s in held)
+
+
+def test_setpoint_topic_followed_and_out_of_range_refused(ros, hover_yaml):
+    state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
+    ros.start("sim_node", params_file=hover_yaml)
+    ctrl = start_controller(ros, hover_yaml, target_altitude_m=0.0)
+    pub = ros.node.create_publisher(Float64, topics.ALTITUDE_SETPOINT, topics.LATCHED_QOS)
+    ros.spin_until(lambda: pub.get_subscription_count() >= 1 and state.last is not None, 15.0,
+                   "controller_node on the setpoint topic, and its state")
+    assert state.last.setpoint_m == 0.0
+    pub.publish(Float64(data=1.0))
+    ros.spin_until(lambda: state.last.setpoint_m == 1.0 and abs(state.last.altitude_m - 1.0)
+                   <= 0.02, 15.0, "the vehicle at the new 1 m setpoint")
+    ros.spin_until(lambda: "new setpoint 1 m" in ctrl.output(), 5.0, "the new setpoint logged")
+    for bad, text in ((-1.0, "setpoint -1.0 m"), (1e6, "setpoint 1000000.0 m")):
+        pub.publish(Float64(data=bad))
+        ros.spin_until(lambda: f"refused setpoint: {text}" in ctrl.output(), 5.0,
+                       f"the refusal of {bad} m in the log")
+        i = len(state.msgs)
+        ros.spin_until(lambda: len(state.msgs) - i >= 50, 5.0, "more controller state")
+        assert all(s.setpoint_m == 1.0 for s in state.since(i)), f"{bad} m was not refused"
+    assert "keeping 1 m" in ctrl.output()  # (the refusal lines were waited for above)
+    assert ctrl.alive()
+
+
+def test_failsafe_when_sim_stops_and_recovery(ros, hover_yaml):
+    state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
+    cmds = Recorder(ros, MotorSpeeds, topics.MOTOR_SPEEDS)
+    alt = Recorder(ros, Altitude, topics.ALTITUDE)
+    sim = ros.start("sim_node", params_file=hover_yaml)
+    ctrl = start_controller(ros, hover_yaml, target_altitude_m=1.0)
+    ros.spin_until(lambda: state.last is not None and state.last.mode == "control"
+                   and len(alt.msgs) >= 100, 15.0, "the controller in control of the sim")
+
+    logged = ctrl.output().count("mode failsafe")
+    sim.signal(signal.SIGINT)
+    ros.spin_until(lambda: state.last.mode == "failsafe", 5.0, "failsafe after the sim stopped")
+    t_failsafe = state.times[-1]
+    i_state, i_cmd = len(state.msgs) - 1, len(cmds.msgs)
+    assert sim.wait(5.0) == 0, sim.output()[-2000:]
+    t_last_alt = alt.times[-1]
+    latency = t_failsafe - t_last_alt
+    # altitude_timeout_s 0.2 + watchdog period 0.02 s, plus scheduling jitter
+    assert 0.15 < latency < 0.5, f"failsafe {latency:.3f} s after the last altitude sample"
+    ros.spin_until(lambda: len(cmds.msgs) - i_cmd >= 5, 2.0, "failsafe commands at watchdog rate")
+    for c in cmds.since(i_cmd):
+        assert list(c.rotor_speeds_rad_s) == pytest.approx([FAILSAFE] * 4, abs=1e-9)
+    assert FAILSAFE == pytest.approx(850.26, abs=0.01)
+    s = state.msgs[i_state]
+    assert s.command_rad_s == pytest.approx(FAILSAFE) and not s.saturated
+    ros.spin_until(lambda: ctrl.output().count("mode failsafe: no altitude for") > logged, 5.0,
+                   "the failsafe logged")
+    assert ctrl.output().count("mode failsafe") == logged + 1  # once, not per command
+
+    ros.start("sim_node", params_file=hover_yaml)
+    ros.spin_until(lambda: state.last.mode == "control", 15.0, "control again after the restart")
+    ros.spin_until(lambda: "mode control: fresh altitude again" in ctrl.output(), 5.0,
+                   "the recovery logged")
+    assert ctrl.alive()
+
+
+# ------------------------------------------------- the test publishes the altitude
+
+class AltitudeFeed:
+    """The test as the sim: publishes samples and waits for their answers."""
+
+    def __init__(self, ros):
+        self.ros = ros
+        self.pub = ros.node.create_publisher(Altitude, topics.ALTITUDE, topics.STREAM_QOS)
+        self.cmds = Recorder(ros, MotorSpeeds, topics.MOTOR_SPEEDS)
+        self.state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
+        self.sent: list[tuple[int, int]] = []
+        ros.spin_until(lambda: self.pub.get_subscription_count() >= 1
+                       and self.cmds.sub.get_publisher_count() >= 1
+                       and self.state.sub.get_publisher_count() >= 1, 15.0,
+                       "controller_node matched on altitude, motor_speeds, controller_state")
+
+    def answers(self, key) -> int:
+        return sum(1 for c in self.cmds.msgs if stamp_key(c.header.stamp) == key)
+
+    def states(self, key) -> list:
+        return [s for s in self.state.msgs if stamp_key(s.header.stamp) == key]
+
+    def send(self, sec: int, nanosec: int, altitude_m: float,
+             timeout_s: float = 5.0) -> ControllerState:
+        """Publish one sample, wait for the command and the state answering it;
+        returns that state."""
+        key = (sec, nanosec)
+        want = self.answers(key) + 1
+        want_state = len(self.states(key)) + 1
+        m = Altitude()
+        m.header.stamp = Time(sec=sec, nanosec=nanosec)
+        m.header.frame_id = topics.WORLD_FRAME
+        m.altitude_m = altitude_m
+        self.pub.publish(m)
+        self.sent.append(key)
+        self.ros.spin_until(lambda: self.answers(key) >= want
+                            and len(self.states(key)) >= want_state, timeout_s,
+                            f"the command and state answering altitude {altitude_m!r} at {key}")
+        return self.states(key)[-1]
+
+    def probe(self) -> None:
+        """Samples until the first answer: the controller has matched us for sure."""
+        deadline = time.monotonic() + 10.0
+        k = 0
+        while not self.cmds.msgs:
+            assert time.monotonic() < deadline, "no answer to probe samples"
+            m = Altitude()
+            m.header.stamp = Time(sec=1, nanosec=k)
+            self.pub.publish(m)
+            k += 1
+            self.ros.spin_for(0.05)
+
+
+def test_one_command_per_sample_with_its_stamp(ros, hover_yaml):
+    start_controller(ros, hover_yaml)
+    feed = AltitudeFeed(ros)
+    feed.probe()
+    i_cmd, i_state = len(feed.cmds.msgs), len(feed.state.msgs)
+    sent = []
+    for k in range(40):
+        sent.append((100, 2_000_000 * k + 7))
+        feed.send(*sent[-1], altitude_m=0.01 * k)
+    ros.spin_for(0.1)  # a window to catch duplicates (shorter than the 0.2 s failsafe timeout)
+    cmds = feed.cmds.since(i_cmd)
+    got = Counter(stamp_key(c.header.stamp) for c in cmds)
+    assert {k: got[k] for k in sent} == dict.fromkeys(sent, 1)  # exactly one each
+    # anything else can only be a watchdog failsafe command (a stall > 0.2 s)
+    others = [c for c in cmds if stamp_key(c.header.stamp) not in set(sent)]
+    assert all(list(c.rotor_speeds_rad_s) == [FAILSAFE] * 4 for c in others)
+    states = [s for s in feed.state.since(i_state) if stamp_key(s.header.stamp) in set(sent)]
+    assert Counter(stamp_key(s.header.stamp) for s in states) == Counter(sent)
+    assert all(s.mode == "control" for s in states)
+    for c in cmds:
+        assert len(c.rotor_speeds_rad_s) == 4 and len(set(c.rotor_speeds_rad_s)) == 1
+        assert c.header.frame_id == topics.BODY_FRAME
+
+
+def test_hostile_altitude_never_crashes_nor_leaks_nonfinite(ros, hover_yaml):
+    ctrl = start_controller(ros, hover_yaml)
+    feed = AltitudeFeed(ros)
+    feed.probe()
+    samples = [
+        (10, 0, 0.5), (10, 2_000_000, 0.6),
+        (10, 4_000_000, math.nan), (10, 6_000_000, math.inf), (10, 8_000_000, -math.inf),
+        (10, 10_000_000, 0.7),
+        (10, 12_000_000, -5.0), (10, 14_000_000, 1e6), (10, 16_000_000, 1e308),
+        (10, 16_000_001, -1e308), (10, 16_000_002, 1.7e308),
+        (0, 0, 0.5),                         # zero stamp
+        (9, 0, 0.5), (5, 0, 0.8),            # out of order
+        (10, 20_000_000, 0.5), (10, 20_000_000, 0.9),  # repeated stamp
+        (-2_147_483_648, 0, 0.5),            # most negative sec
+        (2_147_483_647, 999_999_999, 0.5),   # last representable stamp
+        (11, 4_294_967_295, 0.5),            # nanosec beyond one second
+        (12, 0, 1e-300), (12, 2_000_000, 0.0),
+    ]
+    for sec, ns, z in samples:
+        feed.send(sec, ns, z)
+        assert ctrl.alive(), ctrl.output()[-2000:]
+    feed.send(20, 0, 1.0)
+    assert feed.send(20, 2_000_000, 1.0).mode == "control"  # recovered after the garbage
+    ros.spin_for(0.3)  # and a few failsafe ticks once the feed stops
+    assert ctrl.alive(), ctrl.output()[-2000:]
+    assert any(s.mode == "failsafe" for s in feed.state.msgs)
+    for c in feed.cmds.msgs:
+        assert all(math.isfinite(w) and 700.0 <= w <= 1000.0 for w in c.rotor_speeds_rad_s), c
+    for s in feed.state.msgs:
+        assert state_is_finite(s), s
+        assert 700.0 <= s.command_rad_s <= 1000.0
+    assert "Traceback" not in ctrl.output()
+
+
+def test_runtime_parameter_change(ros, hover_yaml):
+    ctrl = start_controller(ros, hover_yaml)
+    feed = AltitudeFeed(ros)
+    client = ros.node.create_client(SetParameters, "/controller_node/set_parameters")
+    ros.spin_until(client.service_is_ready, 10.0, "the set_parameters service")
+
+    def set_params(**values):
+        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg()
+                                                for k, v in values.items()])
+        fut = client.call_async(req)
+        ros.spin_until(fut.done, 5.0, "the set_parameters response")
+        return fut.result().results
+
+    feed.probe()
+    assert feed.send(29, 0, 1.0).controller == "fuzzy_pd"
+    (res,) = set_params(controller="pid")
+    assert res.successful, res.reason
+    s = feed.send(30, 0, 1.0)
+    assert s.controller == "pid" and s.mode == "control" and s.i_part_rad_s == 0.0
+
+    (res,) = set_params(**{"fuzzy_pd.error_range_m": -3.0})
+    assert not res.successful
+    assert "fuzzy_pd.error_range_m" in res.reason and "-3" in res.reason
+    assert feed.send(30, 2_000_000, 1.0).controller == "pid"
+    (res,) = set_params(controller="lqr")
+    assert not res.successful and "controller" in res.reason
+    assert ctrl.alive()
