@@ -28,6 +28,7 @@ import math
 import os
 import shutil
 import signal
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -48,6 +49,7 @@ EXIT_INTERRUPTED = 130
 _NODES = ("sim_node", "disturbance_node", "controller_node")
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
+_RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
 _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
 
@@ -126,6 +128,7 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             "time_mode": "lockstep" if lockstep else "realtime",
             "lockstep_wait_for_wind": bool(lockstep),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
+            "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}}
         ctl = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
         if lockstep:
@@ -206,8 +209,9 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     try:
         if mcap is not None:
             cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
-                   "--namespaces", *namespaces] + (["--clock"] if args.lockstep else [])
-            group.start("hover_record", cmd, env, echo=echo)
+                   "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
+            cmd += ["--clock"] if args.lockstep else []
+            group.start("hover_record", cmd, env, echo=echo, may_finish=True)
             readers = 1
         for node in _NODES:
             for ns in namespaces:
@@ -226,7 +230,14 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     say(f"flying {scenario.name} with {kind} "
         f"({'lockstep' if args.lockstep else 'real time'}, {len(namespaces)} vehicle(s), "
         f"{scenario.duration_s:g} s)")
-    return _follow(executor, monitor, group, scenario)
+    failed = _follow(executor, monitor, group, scenario)
+    if failed is None and mcap is not None:
+        recorder = group.children[0]
+        try:
+            recorder.proc.wait(timeout=_RECORDER_DRAIN_S)
+        except subprocess.TimeoutExpired:
+            say(f"warning: the recorder had not caught up {_RECORDER_DRAIN_S:g} s after the end")
+    return failed
 
 
 def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> None:

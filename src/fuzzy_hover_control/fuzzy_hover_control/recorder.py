@@ -29,11 +29,11 @@ from quad_sim.ros.convert import stamp_to_ns
 
 # (topic, type, QoS) recorded for every vehicle namespace.
 VEHICLE_TOPICS = (
-    (topics.ALTITUDE, Altitude, topics.STREAM_QOS),
-    (topics.POSE, PoseStamped, topics.STREAM_QOS),
-    (topics.ODOM, Odometry, topics.STREAM_QOS),
-    (topics.MOTOR_SPEEDS, MotorSpeeds, topics.STREAM_QOS),
-    (topics.CONTROLLER_STATE, ControllerState, topics.STREAM_QOS),
+    (topics.ALTITUDE, Altitude, topics.RECORD_QOS),
+    (topics.POSE, PoseStamped, topics.RECORD_QOS),
+    (topics.ODOM, Odometry, topics.RECORD_QOS),
+    (topics.MOTOR_SPEEDS, MotorSpeeds, topics.RECORD_QOS),
+    (topics.CONTROLLER_STATE, ControllerState, topics.RECORD_QOS),
     (topics.WIND, Vector3Stamped, topics.LATCHED_QOS),
     (topics.ALTITUDE_SETPOINT, Float64, topics.LATCHED_QOS),
 )
@@ -94,8 +94,15 @@ class Recorder(Node):
     bringup's monitor: a Python process has one core's worth of callbacks.
     """
 
-    def __init__(self, namespaces: list[str], mcap_path: Path, record_clock: bool = False) -> None:
+    # Topics whose stamps tell that the recording is complete up to --until-s.
+    _STREAMS = (topics.ALTITUDE, topics.POSE, topics.MOTOR_SPEEDS, topics.CONTROLLER_STATE)
+
+    def __init__(self, namespaces: list[str], mcap_path: Path, record_clock: bool = False,
+                 until_s: float = 0.0) -> None:
         super().__init__("hover_record")
+        self._until_ns = int(round(until_s * 1e9)) if until_s > 0 else None
+        self._pending = {f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in self._STREAMS}
+        self.exit_status = 0
         from mcap.writer import CompressionType, Writer
         mcap_path.parent.mkdir(parents=True, exist_ok=True)
         self.path = mcap_path
@@ -121,13 +128,25 @@ class Recorder(Node):
                                                 schema_id=self._schemas[name])
         self.counts[topic] = 0
 
+        watch = self._until_ns is not None and topic in self._pending
+
         def callback(data: bytes) -> None:
             self.counts[topic] += 1
             now = time.time_ns()
             self._writer.add_message(channel, log_time=now, data=data, publish_time=now,
                                      sequence=self.counts[topic])
+            if watch and topic in self._pending:
+                self._check_done(topic, deserialize_message(data, msg_type).header.stamp)
 
         self._subs.append(self.create_subscription(msg_type, topic, callback, qos, raw=True))
+
+    def _check_done(self, topic: str, stamp) -> None:
+        """With --until-s: finish once every stream has a sample that late."""
+        if stamp_to_ns(stamp) >= self._until_ns:
+            self._pending.discard(topic)
+            if not self._pending:
+                self.get_logger().info(f"every stream recorded up to {self._until_ns * 1e-9:g} s")
+                self.context.try_shutdown()
 
     def close(self) -> None:
         """Finish the file (its summary and index) so readers can open it."""
@@ -156,7 +175,7 @@ class RunMonitor(Node):
         for ns in namespaces:
             base = f"/{ns}/" if ns else "/"
             self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
-                                     lambda m, ns=ns: self._on_state(ns, m), topics.STREAM_QOS)
+                                     lambda m, ns=ns: self._on_state(ns, m), topics.RECORD_QOS)
 
     def _on_state(self, ns: str, m: ControllerState) -> None:
         t = stamp_to_ns(m.header.stamp) * 1e-9
@@ -218,11 +237,15 @@ def main(args=None) -> None:
     ap.add_argument("mcap", type=Path, help="output file (.mcap)")
     ap.add_argument("--namespaces", nargs="*", default=[""], help="vehicle namespaces (default: none)")
     ap.add_argument("--clock", action="store_true", help="record /clock too")
+    ap.add_argument("--until-s", type=float, default=0.0,
+                    help="exit by itself once altitude, pose, motor_speeds and controller_state "
+                         "have samples stamped this late (sim time) [s]")
     argv = sys.argv[1:] if args is None else args
     ros_args = []
     if "--ros-args" in argv:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i:]
     opts = ap.parse_args(argv)
-    sys.exit(run_node(lambda: Recorder(opts.namespaces, opts.mcap, opts.clock), "hover_record",
+    sys.exit(run_node(lambda: Recorder(opts.namespaces, opts.mcap, opts.clock, opts.until_s),
+                      "hover_record",
                       [sys.argv[0], *ros_args]))

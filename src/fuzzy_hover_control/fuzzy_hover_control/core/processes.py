@@ -20,8 +20,10 @@ class Child:
     """One running executable whose output is forwarded line by line."""
 
     def __init__(self, name: str, cmd: list[str], env: dict[str, str], *,
-                 sink: Optional[TextIO] = None, echo: Callable[[str], bool] = lambda line: True) -> None:
+                 sink: Optional[TextIO] = None, echo: Callable[[str], bool] = lambda line: True,
+                 may_finish: bool = False) -> None:
         self.name = name
+        self.may_finish = may_finish  # a clean exit (status 0) is its job done, not a failure
         self.cmd = cmd
         self.proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, start_new_session=True, text=True,
@@ -70,9 +72,13 @@ class ProcessGroup:
         return child
 
     def first_exited(self) -> Optional[Child]:
-        """The first child that is no longer running, or None."""
+        """The first child that stopped unexpectedly, or None.
+
+        A child started with ``may_finish`` that exited with status 0 is done, not failed.
+        """
         for c in self.children:
-            if c.poll() is not None:
+            status = c.poll()
+            if status is not None and not (c.may_finish and status == 0):
                 return c
         return None
 

@@ -38,9 +38,9 @@ class ControllerNode(Node):
         groups = {"quad": (QuadParams, ""), "settings": (ControllerSettings, ""), **GAIN_GROUPS}
         self.params = SpecParameters(self, groups, on_change=lambda *_: self._build())
         self._build()
-        self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_QOS)
+        self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
-                                                topics.STREAM_QOS)
+                                                topics.STREAM_PUB_QOS)
         self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
         self.create_subscription(Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint,
                                  topics.LATCHED_QOS)

@@ -52,6 +52,9 @@ class SimSettings:
     start_on_first_command: bool = param(False, unit="-", doc="hold sim time at 0 (the sample "
                                          "re-sent every 0.1 s) until the first valid command "
                                          "arrives; lockstep always does")
+    end_time_s: float = param(0.0, unit="s", doc="stop stepping at this sim time (the last sample "
+                              "answered, the state held): readers catch up; 0 = run until stopped",
+                              low=0.0, high=1e7)
     clock_decimation: int = param(5, unit="", doc="realtime: publish /clock every N-th step "
                                   "(lockstep: every step)", low=1, high=1000)
     odom_decimation: int = param(10, unit="", doc="publish odom every N-th step (pose and altitude "

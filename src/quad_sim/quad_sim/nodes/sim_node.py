@@ -66,9 +66,9 @@ class SimNode(Node):
         self._stop = threading.Event()
         self.stats = PeriodStats(self.settings.dt_s)
 
-        self._pose_pub = self.create_publisher(PoseStamped, topics.POSE, topics.STREAM_QOS)
-        self._alt_pub = self.create_publisher(Altitude, topics.ALTITUDE, topics.STREAM_QOS)
-        self._odom_pub = self.create_publisher(Odometry, topics.ODOM, topics.STREAM_QOS)
+        self._pose_pub = self.create_publisher(PoseStamped, topics.POSE, topics.STREAM_PUB_QOS)
+        self._alt_pub = self.create_publisher(Altitude, topics.ALTITUDE, topics.STREAM_PUB_QOS)
+        self._odom_pub = self.create_publisher(Odometry, topics.ODOM, topics.STREAM_PUB_QOS)
         self._lockstep = self.settings.time_mode == "lockstep"
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
@@ -139,7 +139,7 @@ class SimNode(Node):
         next_stats = self.settings.stats_period_s
         while not self._stop.is_set():
             self._publish_sample(k)
-            if not self._advance():
+            if self._at_end() or not self._advance():
                 return
             k += 1
             deadline = t0 + k * period_ns
@@ -162,9 +162,7 @@ class SimNode(Node):
         k = 0
         while not self._stop.is_set():
             stamp_ns = self._wait_for_inputs(k)
-            if stamp_ns is None:
-                return
-            if not self._advance(stamp_ns):
+            if stamp_ns is None or self._at_end() or not self._advance(stamp_ns):
                 return
             k += 1
             now = time.monotonic_ns()
@@ -209,6 +207,15 @@ class SimNode(Node):
         if not self._gate.has_answer(stamp_ns):
             return False
         return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
+
+    def _at_end(self) -> bool:
+        """True once ``end_time_s`` is reached: log it, and stop stepping for good."""
+        end = self.settings.end_time_s
+        if end <= 0.0 or self.sim.time_s < end - 0.5 * self.settings.dt_s:
+            return False
+        self.get_logger().info(f"reached end_time_s = {end:g} s; holding the state until stopped")
+        self._stop.wait()
+        return True
 
     def _advance(self, stamp_ns: Optional[int] = None) -> bool:
         """One physics step; False (and shutdown) if it went bad.

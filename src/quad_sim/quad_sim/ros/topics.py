@@ -8,13 +8,23 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                        ReliabilityPolicy)
 
 # Streams produced at the sim rate (pose, altitude, odom) and the command
-# answering each sample. Reliable so that lockstep never loses a step and a
-# count of messages is meaningful; KEEP_LAST (never blocks the sim) with 0.4 s of
-# history at 500 Hz, so a reader that falls behind for a moment (a recorder)
-# catches up instead of losing samples.
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=200,
+# answering each sample. Reliable, so lockstep never loses a step and a count of
+# messages is meaningful; KEEP_LAST, so a slow reader never blocks the sim.
+#
+# STREAM_PUB_QOS (publishers) keeps 4 s of history at 500 Hz (about 1.5 MB a
+# vehicle, mostly odom) for readers that fall behind, and offers it to late
+# joiners (TRANSIENT_LOCAL). Live consumers (the controller, the sim, a test)
+# read with STREAM_QOS, VOLATILE: they never get old samples. Recorders read
+# with RECORD_QOS and receive the history too, so a recorder that matched the
+# controller a moment after its first command still has every sample.
+_STREAM_DEPTH = 2000
+STREAM_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
+                            reliability=ReliabilityPolicy.RELIABLE,
+                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+RECORD_QOS = STREAM_PUB_QOS
 
 # Slow state whose latest value matters to late joiners (setpoint, wind):
 # latched, like a parameter.
