@@ -1,0 +1,42 @@
+"""The built workspace: what `ros2 run` and `ros2 interface` would find."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXECUTABLES = {
+    "quad_sim": ["sim_node", "disturbance_node"],
+    "fuzzy_hover_control": ["controller_node", "hover_bringup", "hover_results", "hover_record"],
+}
+
+
+@pytest.mark.parametrize("package,exe", [(p, e) for p, exes in EXECUTABLES.items() for e in exes])
+def test_executables_land_where_ros2_run_looks(package, exe):
+    path = ROOT / "install" / package / "lib" / package / exe
+    assert path.is_file() and os.access(path, os.X_OK), path
+
+
+def test_every_package_is_in_the_ament_index():
+    from ament_index_python.packages import get_package_prefix, get_package_share_directory
+
+    for package in ("hover_msgs", "quad_sim", "fuzzy_hover_control"):
+        assert Path(get_package_prefix(package)) == ROOT / "install" / package
+        assert (Path(get_package_share_directory(package)) / "package.xml").is_file()
+    share = Path(get_package_share_directory("fuzzy_hover_control"))
+    assert (share / "config" / "hover.yaml").is_file()
+    assert (share / "config" / "scenarios" / "hover_8m_gust.yaml").is_file()
+
+
+def test_interfaces_are_generated_with_their_definitions():
+    from ament_index_python.packages import get_package_share_directory
+
+    share = Path(get_package_share_directory("hover_msgs"))
+    for name in ("msg/Altitude.msg", "msg/MotorSpeeds.msg", "msg/ControllerState.msg",
+                 "srv/TriggerGust.srv"):
+        assert (share / name).is_file(), name
+    from hover_msgs.msg import MotorSpeeds
+    assert MotorSpeeds.get_fields_and_field_types()["rotor_speeds_rad_s"] == "double[4]"
