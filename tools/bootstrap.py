@@ -55,12 +55,29 @@ def stock_mode() -> bool:
     return os.environ.get("ROS_DISTRO") == "jazzy"
 
 
+def _marker_applies(marker: str) -> bool:
+    """Evaluate the only markers requirements.txt uses: python_version <op> "X.Y"."""
+    import operator
+    ops = {">=": operator.ge, "<=": operator.le, "==": operator.eq, "!=": operator.ne,
+           ">": operator.gt, "<": operator.lt}
+    name, op, value = marker.split(None, 2)
+    if name != "python_version" or op not in ops:
+        fail(f"requirements.txt: unsupported marker {marker!r}")
+    want = tuple(int(x) for x in value.strip("\"'").split("."))
+    return ops[op](sys.version_info[:len(want)], want)
+
+
 def wanted_requirements(stock: bool) -> list[str]:
+    """The pins that apply to this interpreter and mode, markers resolved."""
     lines = []
     for raw in REQUIREMENTS.read_text().splitlines():
         line = raw.split("#", 1)[0].strip()
         if not line:
             continue
+        if ";" in line:
+            line, marker = (part.strip() for part in line.split(";", 1))
+            if not _marker_applies(marker):
+                continue
         if stock and line.lower().startswith(ROS_PREFIXES):
             continue
         lines.append(line)
