@@ -27,7 +27,6 @@ import dataclasses
 import math
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import time
@@ -43,6 +42,7 @@ from fuzzy_hover_control.core.report import table
 from fuzzy_hover_control.core.scenario import Scenario, load_scenario
 from quad_sim.core import spec
 from quad_sim.core.params import QuadParams
+from quad_sim.ros.runner import install_stop_handlers
 
 EXIT_CHILD_FAILED = 3
 EXIT_INTERRUPTED = 130
@@ -94,8 +94,12 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     return args
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
+_STOP = None  # set by main(): SIGINT/SIGTERM request a stop, checked between callbacks
+
+
+def _check_stop() -> None:
+    if _STOP is not None and _STOP.is_set():
+        raise KeyboardInterrupt
 
 
 def say(msg: str) -> None:
@@ -150,6 +154,7 @@ def fly_headless(scenario: Scenario, kind: str, quad: QuadParams, gains: dict) -
     last = [-1.0]
 
     def progress(t_s: float, z_m: float) -> None:
+        _check_stop()
         if t_s - last[0] >= 5.0:
             last[0] = t_s
             say(f"{kind}: t = {t_s:5.1f} s  altitude {z_m:6.3f} m")
@@ -234,7 +239,7 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     if failed is None and mcap is not None:
         recorder = group.children[0]
         try:
-            recorder.proc.wait(timeout=_RECORDER_DRAIN_S)
+            _wait_or_stop(recorder.proc, _RECORDER_DRAIN_S)
         except subprocess.TimeoutExpired:
             say(f"warning: the recorder had not caught up {_RECORDER_DRAIN_S:g} s after the end")
     return failed
@@ -251,6 +256,7 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
 
     while not all(ready(ns) for ns in monitor.namespaces):
         executor.spin_once(timeout_sec=0.05)
+        _check_stop()
         dead = group.first_exited()
         if dead is not None:
             raise _ChildExited(dead.name)
@@ -271,6 +277,7 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
         batch_end = time.monotonic() + _CHECK_PERIOD_S
         while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
             executor.spin_once(timeout_sec=_CHECK_PERIOD_S)
+        _check_stop()
         dead = group.first_exited()
         if dead is not None:
             return dead.name
@@ -285,6 +292,16 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
             next_report += 1.0
         if t >= scenario.duration_s:
             return None
+
+
+def _wait_or_stop(proc, timeout_s: float) -> None:
+    """Wait for a process, but give way to Ctrl-C at once."""
+    deadline = time.monotonic() + timeout_s
+    while proc.poll() is None:
+        _check_stop()
+        if time.monotonic() > deadline:
+            raise subprocess.TimeoutExpired(proc.args, timeout_s)
+        time.sleep(0.05)
 
 
 def _phase(scenario: Scenario, t: float, z: float) -> str:
@@ -338,7 +355,8 @@ def write_csv(trace: Trace, path: Path) -> None:
 
 def main(argv: Optional[list[str]] = None) -> int:
     args = parse_args(argv)
-    signal.signal(signal.SIGTERM, _interrupt)
+    global _STOP
+    _STOP = install_stop_handlers()
     config = find_config_dir()
     params_file = args.params_file or config / "hover.yaml"
     try:

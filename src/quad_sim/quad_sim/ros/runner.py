@@ -3,9 +3,11 @@
 Follows the shape of ros2/demos ``demo_nodes_py``: ``rclpy.init``, spin,
 ``except (KeyboardInterrupt, ExternalShutdownException)``, and in ``finally``
 ``destroy_node`` and ``try_shutdown``. One difference: SIGINT and SIGTERM
-raise KeyboardInterrupt instead of shutting the context down from the signal
-handler, so a node's ``close()`` still runs with a live context (the
-disturbance node uses it to send a last zero wind). A :class:`ConfigError` raised while
+only *request* a stop (:func:`install_stop_handlers`), and the spin loop
+ends at its next turn. So a node's ``close()`` still runs with a live context
+(the disturbance node uses it to send a last zero wind), and no exception is
+thrown into the middle of a message being taken (which rclpy's C++ layer
+reports as a RuntimeError instead of a KeyboardInterrupt). A :class:`ConfigError` raised while
 the node is built ends the process with status 2 and one line naming the
 problem; any other exception propagates (status 1 with a traceback).
 """
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import threading
 from typing import Callable, Optional
 
 import rclpy
@@ -27,8 +30,16 @@ EXIT_CONFIG_ERROR = 2
 _SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
 
 
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
+def install_stop_handlers() -> threading.Event:
+    """SIGINT and SIGTERM set the returned event (and do nothing else)."""
+    stop = threading.Event()
+
+    def request_stop(signum, frame) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    return stop
 
 
 def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
@@ -38,15 +49,14 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
     except Exception as exc:  # e.g. a --params-file that does not exist or does not parse
         print(f"[{name}] configuration error: {exc}".splitlines()[0], file=sys.stderr, flush=True)
         return EXIT_CONFIG_ERROR
-    signal.signal(signal.SIGINT, _interrupt)
-    signal.signal(signal.SIGTERM, _interrupt)
+    stop = install_stop_handlers()
     node = None
     status = 0
     try:
         node = factory()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok():
+        while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=_SPIN_PERIOD_S)
     except ConfigError as exc:
         print(f"[{name}] configuration error: {exc}", file=sys.stderr, flush=True)
