@@ -32,6 +32,7 @@ setup(
             'hover_bringup = fuzzy_hover_control.bringup:main',
             'hover_results = fuzzy_hover_control.results:main',
             'hover_record = fuzzy_hover_control.recorder:main',
+            'hover_tune = fuzzy_hover_control.tune:main',
         ],
     },
 )

@@ -1,0 +1,175 @@
+"""Monte-Carlo robustness of the altitude controllers (ROS-free).
+
+Each draw perturbs one vehicle flying ``hover_8m_gust`` (:func:`draw`):
+
+=====================  =====================================================
+mass                   x U(0.8, 1.2)  (the controller keeps the nominal
+                       hover feed-forward unless ``feedforward="true"``)
+thrust coefficient b   x U(0.9, 1.1)
+gust speed             U(0, 1.5) x 6.5 m/s upward, 2 s
+gust start             U(12, 18) s
+altitude noise         Gaussian, std U(0, 0.02) m per sample
+sensor delay           0..3 steps of 2 ms (uniform integer)
+=====================  =====================================================
+
+Every controller flies the same draws (common random numbers, the same noise
+sequence) with :func:`.batch.simulate`. Per draw: settling time (2 % band,
+up to the gust; nan = never settles), overshoot, gust peak deviation and
+``oscillating``: more than :data:`OSCILLATION_SWITCHES` saturation on/off
+switches in the last quarter of the mission (after the climb and the gust
+have settled), i.e. the rotors keep hitting their limits.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Callable, Mapping, Optional
+
+import numpy as np
+
+from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+
+from .batch import Perturbations, batch_controller, metrics_of, saturation_switches, simulate
+from .scenario import GustSpec, Scenario
+
+__all__ = ["RANGES", "draw", "sweep", "summarize", "default_scenario", "controllers",
+           "report", "OSCILLATION_SWITCHES"]
+
+#: (low, high) of each perturbation (see the module doc).
+RANGES = {"mass_scale": (0.8, 1.2), "thrust_scale": (0.9, 1.1), "gust_factor": (0.0, 1.5),
+          "gust_start_s": (12.0, 18.0), "noise_std_m": (0.0, 0.02), "delay_steps": (0, 3)}
+NOMINAL_GUST_M_S = 6.5
+OSCILLATION_SWITCHES = 2
+CHUNK = 500  # vehicles per batch (memory: ~0.25 kB per vehicle and step)
+
+
+def default_scenario() -> Scenario:
+    """hover_8m_gust as in config/scenarios (climb to 8 m, gust at 15 s)."""
+    return Scenario(name="hover_8m_gust", description="climb to 8 m, gust", duration_s=30.0,
+                    initial_position_m=(-1.0, 0.0, 0.0), setpoint_m=8.0,
+                    gust=GustSpec(start_s=15.0, duration_s=2.0, speed_m_s=NOMINAL_GUST_M_S))
+
+
+def draw(n: int, seed: int) -> Perturbations:
+    """n perturbation draws (seeded, uniform over :data:`RANGES`)."""
+    rng = np.random.default_rng(seed)
+    u = lambda key: rng.uniform(*RANGES[key], n)  # noqa: E731
+    mass, thrust, gust, start, noise = (u("mass_scale"), u("thrust_scale"), u("gust_factor"),
+                                        u("gust_start_s"), u("noise_std_m"))
+    lo, hi = RANGES["delay_steps"]
+    delay = rng.integers(lo, hi + 1, n)
+    return Perturbations(mass_scale=mass, thrust_scale=thrust,
+                         gust_speed_m_s=gust * NOMINAL_GUST_M_S, gust_start_s=start,
+                         noise_std_m=noise, delay_steps=delay)
+
+
+def sweep(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario] = None,
+          quad: Optional[QuadParams] = None, *, feedforward: str = "nominal", seed: int = 0,
+          chunk: int = CHUNK) -> dict[str, np.ndarray]:
+    """Fly every draw with controller ``kind``/``params``; per-draw arrays."""
+    scenario = scenario or default_scenario()
+    quad = quad if quad is not None else QuadParams()
+    n = len(perturb.mass_scale)
+    out = {k: np.empty(n) for k in ("settling_s", "overshoot_pct", "gust_m", "final_error_m",
+                                    "switches_late")}
+    wall = 0.0
+    for a in range(0, n, chunk):
+        idx = slice(a, min(n, a + chunk))
+        p = perturb.take(idx)
+        hover = None
+        if feedforward == "true":   # the controller knows the vehicle's mass and b
+            hover = hover_rotor_speed_rad_s(quad) * np.sqrt(p.mass_scale / p.thrust_scale)
+        ctl = batch_controller(kind, len(p.mass_scale), params, quad, hover)
+        tr = simulate(scenario, ctl, quad, p, seed=seed + a)
+        wall += tr.wall_time_s
+        ms = metrics_of(tr, scenario, p)
+        late = saturation_switches(tr.saturated, tr.t_s, after_s=0.75 * scenario.duration_s)
+        sl = np.arange(n)[idx]
+        out["settling_s"][sl] = [m.step.settling_time_s for m in ms]
+        out["overshoot_pct"][sl] = [m.step.overshoot_pct for m in ms]
+        out["gust_m"][sl] = [m.gust.peak_deviation_m if m.gust else math.nan for m in ms]
+        out["final_error_m"][sl] = [m.step.steady_state_error_m for m in ms]
+        out["switches_late"][sl] = late
+    out["oscillating"] = out["switches_late"] > OSCILLATION_SWITCHES
+    out["wall_s"] = np.array(wall)
+    return out
+
+
+def summarize(res: Mapping[str, np.ndarray]) -> dict[str, float]:
+    """Median, p95 and worst of each metric (settling: never settled = inf)."""
+    s = {}
+    settle = np.where(np.isnan(res["settling_s"]), np.inf, res["settling_s"])
+    for key, arr in (("settling_s", settle), ("overshoot_pct", res["overshoot_pct"]),
+                     ("gust_m", res["gust_m"]), ("abs_final_error_m", np.abs(res["final_error_m"]))):
+        s[f"{key}_median"] = float(np.median(arr))
+        s[f"{key}_p95"] = float(np.percentile(arr, 95)) if np.all(np.isfinite(arr)) \
+            else float(np.sort(arr)[int(math.ceil(0.95 * len(arr))) - 1])
+        s[f"{key}_worst"] = float(np.max(arr))
+    s["settled_frac"] = float(np.mean(np.isfinite(settle)))
+    s["oscillating_frac"] = float(np.mean(res["oscillating"]))
+    s["overshoot_le5_frac"] = float(np.mean(res["overshoot_pct"] <= 5.0))
+    return s
+
+
+def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, object]]:
+    """Label -> (kind, params) of the swept controllers."""
+    from .controllers import FuzzyPDParams, PDParams, PIDParams
+    out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams())}
+    if tuned_path is not None and Path(tuned_path).is_file():
+        from .tuning import load_tuned
+        out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_tuned(tuned_path))
+    out["pd (loop shaping)"] = ("pd", PDParams())
+    out["pid"] = ("pid", PIDParams())
+    return out
+
+
+def worst_case(res: Mapping[str, np.ndarray], perturb: Perturbations) -> str:
+    """The draw with the largest gust deviation + overshoot, as text."""
+    score = res["gust_m"] + res["overshoot_pct"] / 100.0 * 8.0
+    i = int(np.nanargmax(score))
+    return (f"draw {i}: mass x{perturb.mass_scale[i]:.3f}, b x{perturb.thrust_scale[i]:.3f}, "
+            f"gust {perturb.gust_speed_m_s[i]:.2f} m/s at {perturb.gust_start_s[i]:.2f} s, "
+            f"noise {100 * perturb.noise_std_m[i]:.2f} cm, delay {int(perturb.delay_steps[i])} "
+            f"-> overshoot {res['overshoot_pct'][i]:.2f} %, gust {res['gust_m'][i]:.3f} m, "
+            f"settling {res['settling_s'][i]:.3f} s, late switches {int(res['switches_late'][i])}")
+
+
+def _f(x: float, d: int = 3) -> str:
+    return "never" if math.isinf(x) else "-" if math.isnan(x) else f"{x:.{d}f}"
+
+
+def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
+           quad: Optional[QuadParams] = None, markdown: bool = False,
+           feedforward: str = "nominal", log: Callable[[str], None] = print) -> str:
+    """Sweep every controller over the same draws; the distribution table."""
+    pert = draw(draws, seed)
+    header = ["controller", "settled", "settling med / p95 / worst [s]",
+              "overshoot med / p95 / worst [%]", "gust med / p95 / worst [m]",
+              "|final error| p95 [m]", "oscillating"]
+    rows, worst = [], []
+    for label, (kind, params) in controllers(tuned_path).items():
+        res = sweep(kind, params, pert, quad=quad, feedforward=feedforward, seed=seed)
+        s = summarize(res)
+        log(f"{label}: {draws} draws in {float(res['wall_s']):.1f} s")
+        rows.append([label, f"{100 * s['settled_frac']:.1f} %",
+                     " / ".join(_f(s[f"settling_s_{q}"]) for q in ("median", "p95", "worst")),
+                     " / ".join(_f(s[f"overshoot_pct_{q}"], 2) for q in ("median", "p95", "worst")),
+                     " / ".join(_f(s[f"gust_m_{q}"]) for q in ("median", "p95", "worst")),
+                     _f(s["abs_final_error_m_p95"]), f"{100 * s['oscillating_frac']:.1f} %"])
+        worst.append(f"{label}: worst {worst_case(res, pert)}")
+    title = (f"Monte-Carlo, {draws} draws (seed {seed}), hover_8m_gust, feed-forward "
+             f"{feedforward}")
+    if markdown:
+        lines = [title, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        lines += ["| " + " | ".join(r) + " |" for r in rows]
+    else:
+        widths = [max(len(r[i]) for r in rows + [header]) for i in range(len(header))]
+        lines = [title] + ["  ".join(c.ljust(w) for c, w in zip(r, widths))
+                           for r in [header] + rows]
+    return "\n".join(lines + [""] + worst)
+
+
+def _replace(p: Perturbations, **kw) -> Perturbations:
+    return dataclasses.replace(p, **kw)

@@ -1,0 +1,338 @@
+"""Tune the fuzzy PD's sets against the nonlinear plant (ROS-free).
+
+What is tuned
+-------------
+With height defuzzification and the paper's three rules, each SISO part with
+input breakpoints ``[p0, p1, p2]`` and output breakpoints ``[q0, q1, q2]``
+(universe ``[-S, S]``) is the piecewise-linear map through
+
+    (p0, yN), (p1, q1), (p2, yP),   yN = (q0 - S)/2,  yP = (q2 + S)/2,
+
+flat outside ``[p0, p2]`` (the output peaks are NS: centre of ``[-S, q0]``,
+Z: ``q1``, PS: centre of ``[q2, S]``). The input universe only clips, which
+changes nothing once the breakpoints are inside it; one of ``q0, q2, S`` is
+redundant. We keep the apexes at zero (``p1 = q1 = 0``: no output at zero
+error / rate, so no steady offset from the sets) and search, per part, four
+numbers: the negative and positive breakpoints and the two saturation levels
+(given as the positive level and the ratio negative/positive, which the
+peaks' geometry limits to (0.5, 2)). See :data:`SPACE` for the bounds.
+
+Cost (per scenario, summed over the scenarios tuned; :class:`CostWeights`)
+-------------------------------------------------------------------------
+::
+
+    J = settling_time / T_opt          (not settled: unsettled_penalty)
+      + w_itae * ITAE / (|step| T_opt^2)
+      + w_overshoot * max(0, overshoot_pct - overshoot_free_pct)
+      + w_switch * saturation on/off switches (whole run)
+      + w_gust * gust peak deviation / gust_ref_m     (scenarios with a gust)
+
+T_opt is :func:`.metrics.time_optimal_climb_s` (3.116 s for 8 m, 1.102 s for
+1 m); settling uses the 2 % band, ITAE and overshoot the step up to the gust.
+
+The optimiser is scipy's differential evolution (the solver class that
+``scipy.optimize.differential_evolution`` wraps, stepped one generation at a
+time so that each generation can be reported and checkpointed): fixed seed,
+``updating='deferred'`` and ``vectorized=True`` -- a whole generation is one
+:func:`.batch.simulate` call per scenario, one vehicle per candidate.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+from scipy.optimize._differentialevolution import DifferentialEvolutionSolver
+
+from quad_sim.core.params import QuadParams
+
+from .batch import BatchFuzzyPD, saturation_switches, simulate
+from .controllers import FuzzyPDParams
+from .headless import evaluate
+from .report import time_optimal_bound_s
+from .scenario import Scenario
+
+__all__ = ["SPACE", "CostWeights", "params_from_vector", "scenario_cost", "evaluate_candidates",
+           "Tuner", "TuneSettings", "yaml_text", "load_tuned"]
+
+#: (name, low, high, meaning) of each searched number; ``log10_*`` are searched
+#: on a log scale (gains and breakpoints span decades).
+SPACE = (
+    ("log10_p_neg_m", -1.3, 0.9, "P input breakpoint -p0 (NS full: above the setpoint), 0.05..8 m"),
+    ("log10_p_pos_m", -1.3, 0.9, "P input breakpoint p2 (PS full: below the setpoint), 0.05..8 m"),
+    ("log10_p_level_rad_s", 1.7, 2.78, "P output for e >= p2 (PS peak), 50..600 rad/s"),
+    ("p_ratio", 0.55, 1.8, "P output for e <= p0 (NS peak), as a multiple of -p_level [-]"),
+    ("log10_d_neg_m_s", -1.3, 0.9, "D input breakpoint -p0 of de/dt (climbing), 0.05..8 m/s"),
+    ("log10_d_pos_m_s", -1.3, 0.9, "D input breakpoint p2 of de/dt (sinking), 0.05..8 m/s"),
+    ("log10_d_level_rad_s", 1.3, 2.78, "D output for de/dt >= p2 (PS peak), 20..600 rad/s"),
+    ("d_ratio", 0.55, 1.8, "D output for de/dt <= p0 (NS peak), as a multiple of -d_level [-]"),
+)
+BOUNDS = [(lo, hi) for _, lo, hi, _ in SPACE]
+_LOG = np.array([name.startswith("log10_") for name, *_ in SPACE])
+
+
+def _sig(x: float, digits: int = 6) -> float:
+    return float(f"{x:.{digits}g}")
+
+
+def _part(neg: float, pos: float, level: float, ratio: float):
+    """(range, points, out_range, out_points) of a part with apexes at 0."""
+    l_pos, l_neg = level, ratio * level
+    s = max(l_pos, l_neg)
+    rng = max(neg, pos)
+    return (_sig(rng), (_sig(-neg), 0.0, _sig(pos)), _sig(s),
+            (_sig(s - 2.0 * l_neg), 0.0, _sig(2.0 * l_pos - s)))
+
+
+def params_from_vector(x: Sequence[float], base: Optional[FuzzyPDParams] = None) -> FuzzyPDParams:
+    """FuzzyPDParams (6 significant digits) from a point of :data:`SPACE`."""
+    x = np.where(_LOG, 10.0 ** np.asarray(x, dtype=float), np.asarray(x, dtype=float))
+    er, ep, pr, pp = _part(*x[0:4])
+    dr, dp, dor, dop = _part(*x[4:8])
+    return dataclasses.replace(base or FuzzyPDParams(), error_range_m=er, error_points_m=ep,
+                               p_output_range_rad_s=pr, p_output_points_rad_s=pp,
+                               error_rate_range_m_s=dr, error_rate_points_m_s=dp,
+                               d_output_range_rad_s=dor, d_output_points_rad_s=dop,
+                               defuzz="height")
+
+
+@dataclasses.dataclass(frozen=True)
+class CostWeights:
+    """Weights of the cost (see the module doc); all dimensionless."""
+
+    w_itae: float = 0.5
+    w_overshoot: float = 10.0        # per % of overshoot above overshoot_free_pct
+    overshoot_free_pct: float = 1.0
+    w_switch: float = 0.05           # per saturation on/off switch
+    w_gust: float = 0.25
+    gust_ref_m: float = 0.5          # half the paper-faithful sets' ~1.0 m
+    unsettled_penalty: float = 5.0   # settling term of a run that never settles
+
+
+def scenario_cost(trace_vehicle, scenario: Scenario, quad: QuadParams,
+                  weights: CostWeights = CostWeights()) -> tuple[float, dict]:
+    """Cost of one run and its numbers (settling_s, ratio, overshoot_pct, itae,
+    switches, gust_m)."""
+    m = evaluate(trace_vehicle, scenario)
+    bound = time_optimal_bound_s(scenario, quad)
+    step = abs(scenario.setpoint_m - scenario.initial_altitude_m)
+    settle = m.step.settling_time_s
+    ratio = settle / bound
+    sw = int(saturation_switches(trace_vehicle.saturated))
+    gust = m.gust.peak_deviation_m if m.gust is not None else math.nan
+    j = weights.unsettled_penalty if math.isnan(ratio) else ratio
+    j += weights.w_itae * m.step.itae / (step * bound ** 2)
+    j += weights.w_overshoot * max(0.0, m.step.overshoot_pct - weights.overshoot_free_pct)
+    j += weights.w_switch * sw
+    if m.gust is not None:
+        j += weights.w_gust * gust / weights.gust_ref_m
+    return float(j), {"settling_s": settle, "ratio": ratio, "overshoot_pct": m.step.overshoot_pct,
+                      "itae": m.step.itae, "switches": sw, "gust_m": gust}
+
+
+def evaluate_candidates(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
+                        quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
+                        dt_s: float = 0.002) -> tuple[np.ndarray, list[dict]]:
+    """Total cost of each parameter set, and per-scenario numbers; one batch
+    per scenario with one vehicle per set."""
+    quad = quad if quad is not None else QuadParams()
+    costs = np.zeros(len(params))
+    info: list[dict] = [{} for _ in params]
+    for sc in scenarios:
+        tr = simulate(sc, BatchFuzzyPD(len(params), list(params), quad), quad, dt_s=dt_s)
+        for i in range(len(params)):
+            j, d = scenario_cost(tr.vehicle(i), sc, quad, weights)
+            costs[i] += j
+            info[i][sc.name] = d
+    return costs, info
+
+
+# --------------------------------------------------------------------------- tuner
+@dataclasses.dataclass(frozen=True)
+class TuneSettings:
+    """Differential-evolution settings (the defaults produced the preset)."""
+
+    seed: int = 1
+    popsize: int = 5              # population = popsize * 8 candidates
+    generations: int = 25
+    mutation: tuple = (0.5, 1.0)
+    recombination: float = 0.7
+    strategy: str = "best1bin"
+    tol: float = 0.0              # 0: always run every generation
+
+
+def summary_line(info: dict) -> str:
+    """One-line text of a candidate's per-scenario numbers."""
+    parts = []
+    for name, d in info.items():
+        s = (f"{name}: settle {d['settling_s']:.3f} s ({d['ratio']:.3f}x) "
+             f"os {d['overshoot_pct']:.2f} % sw {d['switches']}")
+        if not math.isnan(d["gust_m"]):
+            s += f" gust {d['gust_m']:.3f} m"
+        parts.append(s)
+    return " | ".join(parts)
+
+
+class Tuner:
+    """Differential evolution over :data:`SPACE` with a JSON checkpoint after
+    every generation. ``run()`` continues from the checkpoint if ``resume``."""
+
+    VERSION = 1
+
+    def __init__(self, scenarios: Sequence[Scenario], settings: TuneSettings = TuneSettings(),
+                 quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
+                 checkpoint: Optional[Path] = None, dt_s: float = 0.002,
+                 log: Callable[[str], None] = print) -> None:
+        self.scenarios = list(scenarios)
+        self.settings = settings
+        self.quad = quad if quad is not None else QuadParams()
+        self.weights = weights
+        self.checkpoint = Path(checkpoint) if checkpoint is not None else None
+        self.dt_s = dt_s
+        self.log = log
+        self._info: dict = {}
+        self.generation = 0
+        self.history: list[str] = []
+        s = settings
+        self._rng = np.random.default_rng(s.seed)
+        self.solver = DifferentialEvolutionSolver(
+            self._objective, BOUNDS, strategy=s.strategy, maxiter=s.generations,
+            popsize=s.popsize, tol=s.tol, mutation=s.mutation, recombination=s.recombination,
+            rng=self._rng, polish=False, init="latinhypercube", updating="deferred",
+            workers=1, vectorized=True)
+
+    # -- objective: x has shape (D, S) (vectorised) --
+    def _objective(self, x: np.ndarray) -> np.ndarray:
+        cols = np.atleast_2d(np.asarray(x).T) if np.ndim(x) == 2 else np.atleast_2d(x)
+        params = [params_from_vector(c) for c in cols]
+        costs, info = evaluate_candidates(params, self.scenarios, self.quad, self.weights,
+                                          self.dt_s)
+        for c, j, d in zip(cols, costs, info):
+            self._info[tuple(float(v) for v in c)] = (float(j), d)
+        return costs
+
+    def _config(self) -> dict:
+        return {"version": self.VERSION, "settings": dataclasses.asdict(self.settings),
+                "weights": dataclasses.asdict(self.weights), "bounds": BOUNDS,
+                "scenarios": [dataclasses.asdict(sc) for sc in self.scenarios],
+                "quad": dataclasses.asdict(self.quad), "dt_s": self.dt_s}
+
+    @property
+    def best_x(self) -> np.ndarray:
+        return self.solver.x
+
+    @property
+    def best_params(self) -> FuzzyPDParams:
+        return params_from_vector(self.best_x)
+
+    @property
+    def best_cost(self) -> float:
+        return float(self.solver.population_energies[0])
+
+    def best_info(self) -> dict:
+        key = tuple(float(v) for v in self.best_x)
+        if key not in self._info:
+            self._objective(np.asarray(self.best_x)[:, None])
+        return self._info[key][1]
+
+    # -- checkpoint --
+    def save(self) -> None:
+        if self.checkpoint is None:
+            return
+        sv = self.solver
+        data = {"config": self._config(), "generation": self.generation, "nfev": sv._nfev,
+                "population": sv.population.tolist(),
+                "energies": sv.population_energies.tolist(),
+                "rng_state": self._rng.bit_generator.state, "history": self.history}
+        tmp = self.checkpoint.with_suffix(".tmp")
+        tmp.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(data))
+        tmp.replace(self.checkpoint)
+
+    def load(self) -> None:
+        data = json.loads(self.checkpoint.read_text())
+        if json.loads(json.dumps(self._config())) != data["config"]:
+            raise ValueError(f"{self.checkpoint}: written by a tuning with other settings, "
+                             "scenarios or bounds; delete it or drop --resume")
+        sv = self.solver
+        sv.population = np.array(data["population"], dtype=float)
+        sv.population_energies = np.array(data["energies"], dtype=float)
+        sv.feasible = np.ones(sv.num_population_members, bool)
+        sv.constraint_violation = np.zeros((sv.num_population_members, 1))
+        sv._nfev = int(data["nfev"])
+        self._rng.bit_generator.state = data["rng_state"]
+        self.generation = int(data["generation"])
+        self.history = list(data["history"])
+
+    # -- the loop --
+    def run(self, resume: bool = False, stop_after: Optional[int] = None) -> FuzzyPDParams:
+        """Run the generations left (up to ``stop_after`` more, for tests).
+        KeyboardInterrupt stops after the last finished generation; the best
+        so far is kept in the solver (and in the checkpoint)."""
+        if resume and self.checkpoint is not None and self.checkpoint.is_file():
+            self.load()
+            self.log(f"resumed at generation {self.generation} from {self.checkpoint}")
+        sv = self.solver
+        if self.generation == 0 and np.all(np.isinf(sv.population_energies)):
+            import time
+            t0 = time.perf_counter()
+            sv.population_energies[:] = sv._calculate_population_energies(sv.population)
+            sv._promote_lowest_energy()
+            self._report(time.perf_counter() - t0)
+            self.save()
+        done = 0
+        import time
+        while self.generation < self.settings.generations:
+            if stop_after is not None and done >= stop_after:
+                break
+            t0 = time.perf_counter()
+            next(sv)
+            self.generation += 1
+            done += 1
+            self._report(time.perf_counter() - t0)
+            self.save()
+            if self.settings.tol > 0.0 and sv.converged():
+                self.log("converged")
+                break
+        return self.best_params
+
+    def _report(self, wall_s: float) -> None:
+        line = (f"gen {self.generation:3d}/{self.settings.generations}  best cost "
+                f"{self.best_cost:8.4f}  {summary_line(self.best_info())}  [{wall_s:.1f} s]")
+        self.history.append(line)
+        self.log(line)
+
+
+# ----------------------------------------------------------------------------- YAML
+_FIELDS = ("error_range_m", "error_points_m", "p_output_range_rad_s", "p_output_points_rad_s",
+           "error_rate_range_m_s", "error_rate_points_m_s", "d_output_range_rad_s",
+           "d_output_points_rad_s", "defuzz", "rate_cutoff_hz")
+
+
+def yaml_text(params: FuzzyPDParams, comments: Sequence[str] = ()) -> str:
+    """A ROS params file selecting ``fuzzy_pd`` with these sets (a second
+    ``--params-file`` after config/hover.yaml); ``comments`` go on top."""
+    def val(v):
+        if isinstance(v, tuple):
+            return "[" + ", ".join(repr(float(x)) for x in v) + "]"
+        return v if isinstance(v, str) else repr(float(v))
+
+    lines = [f"# {c}" if c else "#" for c in comments]
+    lines += ["/**/controller_node:", "  ros__parameters:", "    controller: fuzzy_pd",
+              "    fuzzy_pd:"]
+    lines += [f"      {f}: {val(getattr(params, f))}" for f in _FIELDS]
+    return "\n".join(lines) + "\n"
+
+
+def load_tuned(path: Path) -> FuzzyPDParams:
+    """FuzzyPDParams from a params file written by :func:`yaml_text`."""
+    import yaml
+
+    from quad_sim.core.spec import from_mapping
+    data = yaml.safe_load(Path(path).read_text())
+    section = data["/**/controller_node"]["ros__parameters"]["fuzzy_pd"]
+    return from_mapping(FuzzyPDParams, section)

@@ -1,0 +1,180 @@
+"""hover_tune: tune the fuzzy PD's sets on the nonlinear plant; robustness sweep.
+
+Tuning (differential evolution over the sets, cost in docs/tuning.md): one
+line per generation; Ctrl-C keeps the best so far (the YAML is written);
+the state is saved to a JSON checkpoint after every generation, and
+``--resume`` continues from it. The result is a ROS params file for
+controller_node (pass it as a second --params-file after config/hover.yaml).
+
+``--robustness`` runs the Monte-Carlo sweep (core/robustness.py) instead.
+
+Examples::
+
+    hover_tune --scenario hover_8m_gust --scenario step_1m --out config/fuzzy_pd_tuned.yaml
+    hover_tune --resume --out config/fuzzy_pd_tuned.yaml          # after Ctrl-C
+    hover_tune --robustness --draws 1000 --seed 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Optional
+
+from fuzzy_hover_control.bringup import _vehicle_params, find_config_dir
+from fuzzy_hover_control.core import tuning
+from fuzzy_hover_control.core.controllers import make_controller
+from fuzzy_hover_control.core.headless import fly
+from fuzzy_hover_control.core.scenario import load_scenario
+from fuzzy_hover_control.core.tuning import scenario_cost
+
+EXIT_INTERRUPTED = 130
+
+
+def say(msg: str) -> None:
+    print(f"[hover_tune] {msg}", flush=True)
+
+
+def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="hover_tune", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("Examples::")[1])
+    ap.add_argument("--scenario", action="append",
+                    help="scenario to tune on (repeat to sum costs; default: hover_8m_gust "
+                         "and step_1m)")
+    ap.add_argument("--out", type=Path, default=Path("config/fuzzy_pd_tuned.yaml"),
+                    help="parameter YAML to write (default: %(default)s)")
+    ap.add_argument("--checkpoint", type=Path,
+                    help="JSON checkpoint (default: <out>.checkpoint.json)")
+    ap.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
+    ap.add_argument("--popsize", type=int, default=tuning.TuneSettings.popsize,
+                    help="population = popsize x 8 (default: %(default)s)")
+    ap.add_argument("--generations", type=int, default=tuning.TuneSettings.generations,
+                    help="generations (default: %(default)s)")
+    ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
+    ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
+    rob = ap.add_argument_group("robustness (Monte-Carlo)")
+    rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
+    rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
+    rob.add_argument("--tuned", type=Path, help="tuned YAML to sweep (default: --out)")
+    rob.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    ap.add_argument("--compare", action="store_true",
+                    help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
+                         "print the table and write docs/tuning_<scenario>.png")
+    args = ap.parse_args(argv)
+    if args.popsize < 1 or args.generations < 0:
+        ap.error("--popsize must be >= 1 and --generations >= 0")
+    return args
+
+
+def _metrics_lines(params, scenarios, quad) -> list[str]:
+    """Headless.fly (the scalar loop) of the sets on each scenario, as text."""
+    out = []
+    for sc in scenarios:
+        tr = fly(sc, make_controller("fuzzy_pd", params, quad), quad)
+        _, d = scenario_cost(tr, sc, quad)
+        line = (f"{sc.name}: settling {d['settling_s']:.3f} s = {d['ratio']:.3f} x bound, "
+                f"overshoot {d['overshoot_pct']:.2f} %, ITAE {d['itae']:.3f}, "
+                f"saturation switches {d['switches']}")
+        if d["gust_m"] == d["gust_m"]:
+            line += f", gust deviation {d['gust_m']:.3f} m"
+        out.append(line)
+    return out
+
+
+def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
+    """Tuned vs paper-faithful vs baselines (headless.fly), table and figures."""
+    from fuzzy_hover_control.core.headless import evaluate
+    from fuzzy_hover_control.core.plots import plot_mission
+    from fuzzy_hover_control.core.report import table
+    runs = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", {}),
+            "fuzzy_pd (tuned)": ("fuzzy_pd", tuning.load_tuned(tuned_path)),
+            "pd (loop shaping)": ("pd", {}), "pid": ("pid", {})}
+    for sc in scenarios:
+        traces = {k: fly(sc, make_controller(kind, p, quad), quad) for k, (kind, p) in runs.items()}
+        metrics = {k: evaluate(tr, sc) for k, tr in traces.items()}
+        print(f"\n**{sc.name}**\n")
+        print(table(sc, metrics, quad=quad, markdown=True,
+                    paper_for={"fuzzy_pd (paper-faithful)": "fuzzy_pd"}))
+        shown = {k: traces[k] for k in ("fuzzy_pd (paper-faithful)", "fuzzy_pd (tuned)")}
+        png = plot_mission(shown, sc, docs / f"tuning_{sc.name}.png",
+                           title=f"{sc.name}: paper-faithful vs tuned fuzzy sets")
+        say(f"figure: {png}")
+    return 0
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parse_args(argv)
+    # Ctrl-C and SIGTERM stop after keeping the best so far (also when started in the
+    # background, where a shell leaves SIGINT ignored).
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+    config = find_config_dir()
+    quad = _vehicle_params(args.params_file or config / "hover.yaml")
+    names = args.scenario or ["hover_8m_gust", "step_1m"]
+    try:
+        scenarios = [load_scenario(n, config / "scenarios") for n in names]
+    except (OSError, ValueError) as exc:
+        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        return 2
+    if args.duration is not None:
+        import dataclasses
+        scenarios = [dataclasses.replace(sc, duration_s=args.duration,
+                                         gust=sc.gust if sc.gust and sc.gust.start_s
+                                         < args.duration else None) for sc in scenarios]
+    if args.compare:
+        return compare(scenarios, args.tuned or args.out, quad, Path("docs"))
+    if args.robustness:
+        from fuzzy_hover_control.core import robustness
+        tuned = args.tuned or args.out
+        print(robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned,
+                                quad=quad, markdown=args.markdown, log=say))
+        return 0
+
+    checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
+    settings = tuning.TuneSettings(seed=args.seed, popsize=args.popsize,
+                                   generations=args.generations)
+    tuner = tuning.Tuner(scenarios, settings, quad, checkpoint=checkpoint, log=say)
+    say(f"tuning on {', '.join(names)}: population {tuner.solver.num_population_members}, "
+        f"{settings.generations} generations, seed {settings.seed}; checkpoint {checkpoint}")
+    interrupted = False
+    t0 = time.perf_counter()
+    try:
+        tuner.run(resume=args.resume)
+    except KeyboardInterrupt:
+        interrupted = True
+        say(f"interrupted at generation {tuner.generation}: keeping the best so far")
+    params = tuner.best_params
+    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
+                                                            else sys.argv[1:]))
+    lines = _metrics_lines(params, scenarios, quad)
+    comments = [
+        "Fuzzy PD sets tuned on the nonlinear plant (headless loop, QuadSim at 2 ms) by",
+        "differential evolution; see docs/tuning.md. Use as a second params file:",
+        "  controller_node --ros-args --params-file config/hover.yaml "
+        f"--params-file {args.out}",
+        f"Produced by: {cmd.replace(' --resume', '')}",
+        f"  (cost {tuner.best_cost:.4f} after generation {tuner.generation}/"
+        f"{settings.generations}{', interrupted' if interrupted else ''})",
+        "Verified with headless.fly (2 % band; bound = time-optimal climb under the rotor limits):",
+        *[f"  {ln}" for ln in lines],
+    ]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(tuning.yaml_text(params, comments))
+    for ln in lines:
+        say(ln)
+    say(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")
+    return EXIT_INTERRUPTED if interrupted else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
