@@ -9,7 +9,7 @@ RUN_ARGS ?=
 TEST_ARGS ?=
 WITH_ENV = bash tools/with_env.sh
 
-.PHONY: run test build env clean
+.PHONY: run test build env clean bench
 
 env:
 	$(PYTHON) tools/bootstrap.py --no-build
@@ -22,6 +22,14 @@ run: build
 
 test: build
 	$(WITH_ENV) python -m pytest $(TEST_ARGS)
+
+BENCH_ARGS ?=
+
+# Benchmarks (bench/README.md): peers into bench/.peers only, then every benchmark.
+bench: build
+	@test -f bench/.peers/.installed || { $(WITH_ENV) python -m pip install --quiet --no-deps \
+		--target bench/.peers -r bench/requirements-peers.txt && touch bench/.peers/.installed; }
+	$(WITH_ENV) python bench/run_all.py $(BENCH_ARGS)
 
 clean:
 	rm -rf build install log

@@ -1,0 +1,180 @@
+"""Items 1 and 2: the three nodes in real time, and the control latency.
+
+sim_node, controller_node and disturbance_node start with config/hover.yaml
+(plus ``stats_period_s`` for the sim's periodic ``timing:`` log) in a ROS
+domain of their own, discovery on localhost.
+
+Window A (no listener): the sim's own timing lines (rate, period p50/p99/max,
+missed) and each node's CPU share from /proc/<pid>/stat.
+Window B (a listener in this process subscribes ``altitude`` and
+``motor_speeds``): control latency = arrival of motor_speeds(stamp) minus
+arrival of altitude(stamp), both on this listener's monotonic clock (the
+stamps are sim time, not wall time, so they only pair the messages); the
+sim's timing under that extra load; message counts vs the stamps' span.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+from common import (HOVER_YAML, Domain, Proc, cpu_seconds, log, node_cmd, parse_timing, pct,
+                    summarize_windows, write_overrides, rss_mb)
+
+NODES = ("sim_node", "controller_node", "disturbance_node")
+STATS_PERIOD_S = 2.0
+
+
+def start_nodes(dom: Domain, tmp: Path, ns: str = "", stats_period_s: float = STATS_PERIOD_S) -> dict:
+    over = write_overrides(tmp / f"over-{ns or 'root'}.yaml", {"stats_period_s": stats_period_s})
+    env = dom.env()
+    return {n: Proc(n, node_cmd(n, HOVER_YAML, over, ns=ns), env, tmp / f"{ns or 'root'}-{n}.log")
+            for n in NODES}
+
+
+class Listener:
+    """rclpy client in the benchmark's domain; subscriptions are added on demand."""
+
+    def __init__(self, domain_id: int, ns: str = "") -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        self.rclpy = rclpy
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id)
+        self.node = rclpy.create_node("bench_listener", context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self.base = f"/{ns}/" if ns else "/"
+        self.alt: dict[int, int] = {}
+        self.cmd: dict[int, int] = {}
+        self.alt_count = 0
+        self.cmd_count = 0
+
+    def wait_graph(self, timeout_s: float = 60.0) -> None:
+        """Until altitude has a publisher and a reader (the controller) and motor_speeds a publisher."""
+        n = self.node
+        end = time.monotonic() + timeout_s
+        while not (n.count_publishers(self.base + "altitude") >= 1
+                   and n.count_subscribers(self.base + "altitude") >= 1
+                   and n.count_publishers(self.base + "motor_speeds") >= 1
+                   and n.count_subscribers(self.base + "wind") >= 1
+                   and n.count_publishers(self.base + "wind") >= 1):
+            if time.monotonic() > end:
+                raise RuntimeError("nodes did not come up")
+            self.ex.spin_once(timeout_sec=0.05)
+
+    def subscribe(self) -> None:
+        """Record, per stamp, (listener processing time, DDS source time, DDS reception time).
+
+        The last two come from the middleware's MessageInfo (system clock,
+        ns): source = when the writer published, received = when this
+        reader's middleware got the sample, independent of executor lag.
+        """
+        from hover_msgs.msg import Altitude, MotorSpeeds
+        from quad_sim.ros import topics
+        wall = time.time_ns
+
+        def on_alt(m, info):
+            self.alt.setdefault(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec,
+                                (wall(), info["source_timestamp"], info["received_timestamp"]))
+            self.alt_count += 1
+
+        def on_cmd(m, info):
+            self.cmd.setdefault(m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec,
+                                (wall(), info["source_timestamp"], info["received_timestamp"]))
+            self.cmd_count += 1
+
+        self.node.create_subscription(Altitude, self.base + "altitude", on_alt, topics.STREAM_QOS)
+        self.node.create_subscription(MotorSpeeds, self.base + "motor_speeds", on_cmd, topics.STREAM_QOS)
+
+    def spin_for(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.ex.spin_once(timeout_sec=0.01)
+
+    def close(self) -> None:
+        self.ex.shutdown()
+        self.node.destroy_node()
+        self.ctx.try_shutdown()
+
+
+def _cpu(procs: dict) -> dict:
+    return {n: cpu_seconds(p.pid) for n, p in procs.items()}
+
+
+def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.0) -> dict:
+    tmp = Path(tempfile.mkdtemp(prefix="bench-nodes-"))
+    with Domain() as dom:
+        procs = start_nodes(dom, tmp)
+        lis = Listener(dom.id)
+        try:
+            lis.wait_graph()
+            lis.spin_for(warmup_s)
+            # ---- window A: three nodes only (the listener has no subscriptions)
+            c0, w0, m0 = _cpu(procs), time.time(), time.monotonic()
+            time.sleep(window_a_s)
+            c1, w1, m1 = _cpu(procs), time.time(), time.monotonic()
+            cpu_a = {n: 100.0 * (c1[n] - c0[n]) / (m1 - m0) for n in procs}
+            rss = {n: rss_mb(p.pid) for n, p in procs.items()}
+            # ---- window B: with the latency listener
+            lis.subscribe()
+            lis.spin_for(1.0)  # matched and flowing
+            lis.alt.clear(), lis.cmd.clear()
+            lis.alt_count = lis.cmd_count = 0
+            c2, w2, m2 = _cpu(procs), time.time(), time.monotonic()
+            lis.spin_for(window_b_s)
+            c3, w3, m3 = _cpu(procs), time.time(), time.monotonic()
+            cpu_b = {n: 100.0 * (c3[n] - c2[n]) / (m3 - m2) for n in procs}
+            alive = {n: p.alive() for n, p in procs.items()}
+        finally:
+            lis.close()
+            for p in procs.values():
+                p.stop()
+    lines = parse_timing(procs["sim_node"].output())
+    period = [w for w in lines if not w["at_exit"]]
+
+    def window(t0, t1):
+        inside = [w for w in period if t0 + STATS_PERIOD_S * 0.9 <= w["wall"] <= t1 + 0.05]
+        before = [w for w in period if w["wall"] < t0 + STATS_PERIOD_S * 0.9]
+        return summarize_windows(inside, STATS_PERIOD_S, before[-1]["missed"] if before else 0)
+
+    both = [s for s in lis.alt if s in lis.cmd]
+
+    def dist(vals):
+        v = sorted(vals)
+        return {"pairs": len(v), "p50": pct(v, 0.5), "p99": pct(v, 0.99),
+                "max": v[-1] if v else float("nan"), "min": v[0] if v else float("nan")}
+
+    # arrival(motor_speeds) - arrival(altitude), both at this listener (DDS reception times)
+    lat_arrival = dist((lis.cmd[s][2] - lis.alt[s][2]) * 1e-6 for s in both)
+    # altitude publication (sim's DDS source time) -> motor_speeds arrival at this listener
+    lat_pub = dist((lis.cmd[s][2] - lis.alt[s][1]) * 1e-6 for s in both)
+    # the same difference on the listener's callback clock (includes its executor's queueing)
+    lat_cb = dist((lis.cmd[s][0] - lis.alt[s][0]) * 1e-6 for s in both)
+    stamps = sorted(lis.alt)
+    span = (stamps[-1] - stamps[0]) * 1e-9 if len(stamps) > 1 else 0.0
+    expected = int(round(span * 500.0)) + 1 if span else 0
+    src = [lis.alt[s][1] for s in stamps]
+    periods = sorted((b - a) * 1e-6 for a, b in zip(src, src[1:]))
+    res = {
+        "window_a_s": round(m1 - m0, 2), "window_b_s": round(m3 - m2, 2),
+        "timing_a": window(w0, w1), "timing_b": window(w2, w3),
+        "cpu_pct_a": cpu_a, "cpu_pct_b": cpu_b, "rss_mb": rss, "nodes_alive_at_end": alive,
+        "latency_ms": {"arrival_diff": lat_arrival, "publication_to_arrival": lat_pub,
+                       "callback_diff": lat_cb},
+        "listener": {"altitude_received": len(lis.alt), "altitude_expected": expected,
+                     "motor_speeds_received": len(lis.cmd),
+                     "sim_rate_vs_wall_hz": 500.0 * span / ((src[-1] - src[0]) * 1e-9)
+                     if len(src) > 1 else float("nan"),
+                     "publish_period_ms": {"p50": pct(periods, 0.5), "p99": pct(periods, 0.99),
+                                           "max": periods[-1] if periods else float("nan")}},
+        "logs": str(tmp),
+    }
+    log(f"nodes: A {res['timing_a']}, cpu {cpu_a}; latency {res['latency_ms']['arrival_diff']}")
+    return res
+
+
+if __name__ == "__main__":
+    import json
+    print(json.dumps(run(8, 6), indent=1, default=str))

@@ -1,0 +1,271 @@
+"""Run every benchmark and write bench/results.json and bench/results.md.
+
+    bash tools/with_env.sh python bench/run_all.py            # full run (< 10 min)
+    bash tools/with_env.sh python bench/run_all.py --quick    # ~2 min, for iterating
+    make bench                                                # peers + full run
+
+Each comparison is a ratio of numbers measured in this same run on this
+machine. Peers (rotorpy, pyfuzzylite, py-spy) come from bench/.peers
+(bench/requirements-peers.txt), seen only by the benchmark processes.
+The soak test is separate: bench/soak.py.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import math
+import sys
+import time
+import traceback
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import BENCH, add_peers_to_path, log, machine  # noqa: E402
+
+TARGETS = {"rate_tol": 0.002, "p99_ms": 2.5, "latency_p99_ms": 2.0, "headless_rtf": 100.0,
+           "vs_rotorpy": 50.0, "lockstep_rtf": 3.0, "vs_skfuzzy": 50.0, "scale_tol": 0.005}
+
+
+def _step(results: dict, key: str, fn, *a, **kw) -> None:
+    t0 = time.monotonic()
+    log(f"--- {key}")
+    try:
+        results[key] = fn(*a, **kw)
+    except Exception as exc:  # one broken section must not lose the others
+        results[key] = {"error": repr(exc), "traceback": traceback.format_exc()}
+        log(f"{key} failed: {exc!r}")
+    results.setdefault("section_wall_s", {})[key] = round(time.monotonic() - t0, 1)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
+    ap.add_argument("--only", nargs="*", help="sections to run (nodes headless lockstep fuzzy scale growth)")
+    ap.add_argument("--md-only", action="store_true",
+                    help="rebuild results.md from results.json (and soak.json) without running")
+    ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
+    args = ap.parse_args(argv)
+    if args.md_only:
+        r = json.loads((args.out / "results.json").read_text())
+        (args.out / "results.md").write_text(markdown(r))
+        return 0
+    add_peers_to_path()
+    q = args.quick
+    cmd = "bash tools/with_env.sh python bench/run_all.py" + (" --quick" if q else "")
+    results = {"date": datetime.datetime.now().astimezone().isoformat(timespec="seconds"),
+               "command": cmd, "make": "make bench" if not q else "make bench BENCH_ARGS=--quick",
+               "mode": "quick" if q else "full", "machine": machine(), "targets": TARGETS}
+    if args.only and (args.out / "results.json").exists():
+        # re-run some sections: keep the others' numbers (from an earlier run), note it
+        old = json.loads((args.out / "results.json").read_text())
+        for k, v in old.items():
+            if k not in results and k not in args.only:
+                results[k] = v
+        results["rerun_sections"] = {"sections": args.only, "date": results["date"],
+                                     "machine": results["machine"]}
+        results["date"], results["machine"] = old["date"], old["machine"]
+    want = set(args.only or ["nodes", "headless", "lockstep", "fuzzy", "scale", "growth"])
+    t0 = time.monotonic()
+    import ros_nodes, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
+    if "nodes" in want:
+        _step(results, "nodes", ros_nodes.run, *((8.0, 6.0) if q else (20.0, 12.0)))
+    if "headless" in want:
+        _step(results, "headless", headless_speed.run, 10.0, 2.0 if q else 10.0)
+    if "fuzzy" in want:
+        _step(results, "fuzzy", fuzzy_infer.run)
+    if "lockstep" in want:
+        _step(results, "lockstep", lockstep.run, 5.0 if q else 10.0, not q, not q)
+    if "scale" in want:
+        _step(results, "scale", scale.run, (1, 2) if q else (1, 2, 3, 4), 6.0 if q else 10.0,
+              (1, 10, 100, 1000), 1.0 if q else 2.0)
+    if "growth" in want:
+        def grow():
+            rows = growth.headless_curve([1, 2, 5, 10] if q else [1, 2, 5, 10, 20, 40])
+            batch = results.get("scale", {}).get("batch", {})
+            return {"headless": rows, "plot": growth.plot(rows, batch, args.out / "cost_growth.png")}
+        _step(results, "growth", grow)
+    results["total_wall_s"] = round(time.monotonic() - t0, 1)
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "results.json").write_text(json.dumps(results, indent=1, default=_json))
+    (args.out / "results.md").write_text(markdown(results))
+    log(f"wrote {args.out / 'results.md'} and results.json in {results['total_wall_s']} s")
+    return 0
+
+
+def _json(o):
+    try:
+        return float(o)
+    except (TypeError, ValueError):
+        return str(o)
+
+
+# ------------------------------------------------------------------ markdown
+def f(x, nd=2, unit=""):
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    if isinstance(x, bool):
+        return "yes" if x else "no"
+    if isinstance(x, (int,)) and not isinstance(x, bool):
+        return f"{x}{unit}"
+    return f"{x:.{nd}f}{unit}"
+
+
+def ok(cond) -> str:
+    return "-" if cond is None else ("**met**" if cond else "**missed**")
+
+
+def markdown(r: dict) -> str:
+    m, T = r["machine"], r["targets"]
+    L = [f"# Benchmarks ({r['mode']} run)", "",
+         f"Date {r['date']}; machine: {m['nproc']} CPUs, {m['cpu_model']}, Python {m['python']}, "
+         f"load average at start {', '.join(f'{x:.2f}' for x in m['load_avg_at_start'])} "
+         "(a shared machine: other jobs run beside the benchmark, so ratios measured in this "
+         "same run are the numbers to quote).", "",
+         f"Reproduce: `{r['command']}` (or `{r['make']}`); sections took {sum((r.get('section_wall_s') or {}).values()):.0f} s in all.", ""]
+    rows = []  # (item, measure, value, target, verdict)
+    n = r.get("nodes", {})
+    if "timing_a" in n:
+        ta, tb, lat = n["timing_a"], n["timing_b"], n["latency_ms"]
+        rate_ok = ta.get("worst_rate_hz") is not None and abs(ta["worst_rate_hz"] - 500) <= 500 * T["rate_tol"]
+        rows += [("1 sim node, 3 nodes running", f"rate (sim's timing windows, {n['window_a_s']:g} s)",
+                  f"{f(ta.get('rate_hz'))} Hz (worst window {f(ta.get('worst_rate_hz'))} Hz)",
+                  "500 Hz within 0.2 %", ok(rate_ok)),
+                 ("", "rate vs wall from listener stamps",
+                  f"{f(n['listener']['sim_rate_vs_wall_hz'], 3)} Hz", "", ""),
+                 ("", "period p50 / p99 / max",
+                  f"{f(ta.get('p50_ms'), 3)} / {f(ta.get('p99_ms_worst'), 3)} (median window "
+                  f"{f(ta.get('p99_ms_median'), 3)}) / {f(ta.get('max_ms'), 1)} ms; missed {ta.get('missed')}",
+                  "p99 <= 2.5 ms", ok(ta.get("p99_ms_worst", 99) <= T["p99_ms"])),
+                 ("", "CPU share of one core: sim / controller / disturbance",
+                  " / ".join(f"{n['cpu_pct_a'][k]:.1f} %" for k in ("sim_node", "controller_node",
+                                                                     "disturbance_node")), "", ""),
+                 ("", "same, with the latency listener",
+                  f"p99 {f(tb.get('p99_ms_worst'), 3)} ms, max {f(tb.get('max_ms'), 1)} ms, missed "
+                  f"{tb.get('missed')}", "", ""),
+                 ("2 control latency", "altitude arrival -> motor_speeds arrival, same listener, p50 / p99",
+                  f"{f(lat['arrival_diff']['p50'], 3)} / {f(lat['arrival_diff']['p99'], 3)} ms "
+                  f"(max {f(lat['arrival_diff']['max'], 2)}, {lat['arrival_diff']['pairs']} pairs)",
+                  "p99 <= 2 ms", ok(lat["arrival_diff"]["p99"] <= T["latency_p99_ms"])),
+                 ("", "altitude publication (DDS source time) -> motor_speeds arrival",
+                  f"{f(lat['publication_to_arrival']['p50'], 3)} / "
+                  f"{f(lat['publication_to_arrival']['p99'], 3)} ms", "", ""),
+                 ("", "messages: altitude received / expected from stamps",
+                  f"{n['listener']['altitude_received']} / {n['listener']['altitude_expected']}", "", "")]
+    h = r.get("headless", {})
+    if "ours" in h:
+        rp = h["rotorpy"]
+        rows += [("3 headless speed", "fly() step_1m 10 s, 2 ms step (QuadSim + fuzzy PD)",
+                  f"{f(h['ours']['rtf'], 1)}x real time ({f(h['ours']['wall_s'], 3)} s wall)",
+                  ">= 100x", ok(h["ours"]["rtf"] >= T["headless_rtf"])),
+                 ("", f"RotorPy Multirotor + SE3Control hover, {rp.get('sim_s', '-')} s at 500 Hz",
+                  f"{f(rp.get('rtf'), 3)}x real time ({f(rp.get('wall_s'), 2)} s wall)"
+                  if "rtf" in rp else rp.get("error", "-"), "", ""),
+                 ("", "ours / RotorPy", f"{f(h.get('speedup_vs_rotorpy'), 1)}x", ">= 50x",
+                  ok(h.get("speedup_vs_rotorpy", 0) >= T["vs_rotorpy"]))]
+    lk = r.get("lockstep", {})
+    if "runs" in lk:
+        a, b = lk["runs"]
+        rep = lk.get("repeat", {})
+        rows += [("4 lockstep over DDS", f"`hover_bringup --lockstep --scenario step_1m --duration {lk['duration_s']:g}`",
+                  f"sim loop {f(a.get('rtf_loop'))}x / {f(b.get('rtf_loop'))}x; whole command "
+                  f"{f(a['rtf_total'])}x / {f(b['rtf_total'])}x", ">= 3x",
+                  ok((lk.get("rtf_loop_best") or 0) >= T["lockstep_rtf"])),
+                 ("", "two runs' CSV traces",
+                  f"byte-identical: {f(rep.get('bytes_identical'))}; rows {rep.get('rows')} of "
+                  f"{rep.get('expected_rows')}; identical on the {rep.get('common_rows')} common stamps: "
+                  f"{f(rep.get('identical_on_common_rows'))}", "bit-identical",
+                  ok(bool(rep.get("bytes_identical") or (lk.get("repeat_recorded") or {}).get("bytes_identical"))))]
+        if "repeat_recorded" in lk:
+            rr = lk["repeat_recorded"]
+            rows.append(("", "same with --record (traces from the MCAP)",
+                         f"byte-identical: {f(rr.get('bytes_identical'))}; rows {rr.get('rows')}", "", ""))
+    fz = r.get("fuzzy", {})
+    if "height" in fz:
+        pu = fz["peer_us"]
+        for d in ("height", "centroid"):
+            row = fz[d]
+            diffs = "; ".join(f"vs {k.split('_vs_')[1].replace('_rad_s', '')} P {v['P']:.2g}, D {v['D']:.2g} rad/s"
+                              for k, v in row.items() if k.startswith("max_abs_diff"))
+            rows.append(("5 fuzzy inference" if d == "height" else "",
+                         f"P+D per call, defuzz={d}: ours {f(row['ours_us'], 2)} us",
+                         f"{f(row['x_faster_than_skfuzzy_centroid'], 0)}x faster than scikit-fuzzy "
+                         f"({f(pu['skfuzzy'], 0)} us), {f(row.get('x_faster_than_pyfuzzylite'), 0)}x than "
+                         f"pyfuzzylite ({f(pu.get('pyfuzzylite_weighted_average' if d == 'height' else 'pyfuzzylite'), 0)} us); "
+                         f"max |diff| {diffs or '-'}",
+                         ">= 50x vs scikit-fuzzy", ok(row["x_faster_than_skfuzzy_centroid"] >= T["vs_skfuzzy"])))
+    sc = r.get("scale", {})
+    if "rows" in sc:
+        rows.append(("6 scale", f"vehicles holding 500 Hz within 0.5 % (`hover_bringup --vehicles N --duration {sc['duration_s']:g}`)",
+                     f"N = {sc['max_n_holding']} (of {', '.join(str(x['n']) for x in sc['rows'])} tried)", "", ""))
+        bt = sc.get("batch", {})
+        if bt.get("status") == "measured":
+            rows.append(("", "vectorised batch (core/batch.py throughput)",
+                         ", ".join(f"N={x['n']}: {x['vehicle_sim_s_per_wall_s']:.0f}" for x in bt["rows"])
+                         + " vehicle-sim-s per wall-s", "", ""))
+        else:
+            rows.append(("", "vectorised batch", f"pending: {bt.get('note', '-')}", "", ""))
+    L += ["| item | measure | value | target | verdict |", "|---|---|---|---|---|"]
+    L += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
+    L.append("")
+    if "rows" in sc:
+        L += ["### Scale: N vehicles in real time", "",
+              "| N | worst window rate [Hz] | worst p99 [ms] | worst max [ms] | missed | machine CPU busy | holds 500 Hz +-0.5 % |",
+              "|---|---|---|---|---|---|---|"]
+        for x in sc["rows"]:
+            L.append(f"| {x['n']} | {f(x.get('worst_rate_hz'))} | {f(x.get('worst_p99_ms'), 3)} | "
+                     f"{f(x.get('worst_max_ms'), 1)} | {x.get('missed', '-')} | {x['machine_cpu_busy_pct']:.0f} % | "
+                     f"{f(x['holds_500hz'])} |")
+        L.append("")
+        bt = sc.get("batch", {})
+        if bt.get("status") == "measured":
+            L += ["| batch N | vehicle-sim-s / wall-s | wall [s] |", "|---|---|---|"]
+            L += [f"| {x['n']} | {x['vehicle_sim_s_per_wall_s']:.1f} | {x['wall_s']:.3f} |" for x in bt["rows"]]
+            L.append("")
+    prof = lk.get("profile") if isinstance(lk, dict) else None
+    if prof and "error" not in prof:
+        L += ["### Lockstep: where the time goes (py-spy, one profiled 40 s run)", "",
+              f"CPU share of one core while profiled: " + ", ".join(
+                  f"{k} {v:.0f} %" for k, v in (prof.get("cpu_pct_of_one_core") or {}).items())
+              + f"; loop factor while profiled {f(prof.get('rtf_loop_while_profiled'))}x.", ""]
+        for node in ("sim_node", "controller_node", "disturbance_node"):
+            if node in prof:
+                top = ", ".join(f"{k} {v} %" for k, v in prof[node]["top_self"][:5])
+                L.append(f"- **{node}** ({prof[node]['samples']} samples), self time: {top}")
+        L.append("")
+    if "headless" in r.get("growth", {}):
+        L += ["### Cost growth", "", "![cost growth](cost_growth.png)", "",
+              "| simulated [s] | headless wall [s] | real-time factor |", "|---|---|---|"]
+        L += [f"| {x['sim_s']:g} | {x['wall_s']:.3f} | {x['rtf']:.0f}x |" for x in r["growth"]["headless"]]
+        L.append("")
+    soak_path = BENCH / "soak.json"
+    if soak_path.exists():
+        s = json.loads(soak_path.read_text())
+        L += [f"### Soak ({s['minutes']:g} min, three nodes at 500 Hz; {s['date']}; `{s['command']}`)", "",
+              "| node | RSS after warm-up [MB] | RSS at end [MB] | growth [MB] (target < 5) | CPU share |",
+              "|---|---|---|---|---|"]
+        for k in s["rss_mb_start"]:
+            L.append(f"| {k} | {f(s['rss_mb_start'][k], 1)} | {f(s['rss_mb_end'][k], 1)} | "
+                     f"{f(s['rss_growth_mb'][k], 2)} | {f(s['cpu_pct'][k], 1)} % |")
+        tw = s["timing_windows"]
+        L += ["", f"Missed cycles {s['missed_cycles']} of {s['sim_cycles']} ({f(s['missed_pct'], 3)} %, target "
+              f"< 0.1 %: {ok(s['met']['missed'])}); worst 10 s window p99 {f(tw['worst_p99_ms'], 3)} ms, "
+              f"max {f(tw['max_ms'], 1)} ms, worst rate {f(tw['worst_rate_hz'])} Hz; altitude messages "
+              f"received {s['altitude_received']} of {s['altitude_expected']} (dropped {s['dropped']}). "
+              f"Memory: {ok(s['met']['rss'])}.", ""]
+    errs = [k for k, v in r.items() if isinstance(v, dict) and "error" in v]
+    if errs:
+        L += ["### Sections that failed", ""] + [f"- {k}: `{r[k]['error']}`" for k in errs] + [""]
+    if "rerun_sections" in r:
+        rr = r["rerun_sections"]
+        L += [f"Sections {', '.join(rr['sections'])} were re-run on {rr['date']} (load average "
+              f"{', '.join(f'{x:.2f}' for x in rr['machine']['load_avg_at_start'])}); ratios within each "
+              "section are from one run.", ""]
+    L += ["Method notes: bench/README.md. Raw numbers: bench/results.json.", ""]
+    return "\n".join(L)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
