@@ -46,7 +46,10 @@ from quad_sim.ros.runner import install_stop_handlers
 
 EXIT_CHILD_FAILED = 3
 EXIT_INTERRUPTED = 130
-_NODES = ("sim_node", "disturbance_node", "controller_node")
+# Start order: the sim last, once the monitor (and the recorder) read the
+# controller's and the sim's topics, so no sample of the mission is missed;
+# the sim then holds t = 0 until the controller answers its first sample.
+_NODES = ("disturbance_node", "controller_node", "sim_node")
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
@@ -209,15 +212,15 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
 
 def _start_and_follow(executor, monitor, group, scenario, kind, args, params_file, overrides,
                       env, echo, namespaces, mcap) -> Optional[str]:
-    """Start the nodes (the controller last) and follow the run; a dead child's name or None."""
-    readers = 0  # of /altitude before the controller starts: the recorder, if any
+    """Start the nodes (see _NODES) and follow the run; a dead child's name or None."""
+    readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
         if mcap is not None:
             cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
                    "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
             cmd += ["--clock"] if args.lockstep else []
             group.start("hover_record", cmd, env, echo=echo, may_finish=True)
-            readers = 1
+            readers = 2
         for node in _NODES:
             for ns in namespaces:
                 exe = shutil.which(node)
@@ -228,7 +231,7 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                 if ns:
                     cmd += ["-r", f"__ns:=/{ns}"]
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
-            if node == "disturbance_node":
+            if node == "controller_node":
                 _wait_for_readers(executor, monitor, group, readers)
     except _ChildExited as exc:
         return str(exc)
@@ -246,13 +249,16 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
 
 
 def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> None:
-    """Before the controller starts: every sim publishes altitude, and the
-    monitor (and the recorder) read it, so no sample of the mission is missed."""
+    """Before the sim starts: every controller's state is read by ``readers``
+    subscribers (the monitor and the recorder) and the controller listens
+    for altitude."""
     deadline = time.monotonic() + _START_TIMEOUT_S
 
     def ready(ns: str) -> bool:
-        topic = f"/{ns}/altitude" if ns else "/altitude"
-        return monitor.count_publishers(topic) >= 1 and monitor.count_subscribers(topic) >= readers
+        base = f"/{ns}/" if ns else "/"
+        state = base + "controller_state"
+        return (monitor.count_publishers(state) >= 1 and monitor.count_subscribers(state) >= readers
+                and monitor.count_subscribers(base + "altitude") >= readers)
 
     while not all(ready(ns) for ns in monitor.namespaces):
         executor.spin_once(timeout_sec=0.05)
@@ -261,8 +267,8 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
         if dead is not None:
             raise _ChildExited(dead.name)
         if time.monotonic() > deadline:
-            raise SystemExit("[hover_bringup] error: no altitude publisher appeared within "
-                             f"{_START_TIMEOUT_S:g} s")
+            raise SystemExit("[hover_bringup] error: the controller and the readers did not come "
+                             f"up within {_START_TIMEOUT_S:g} s")
 
 
 class _ChildExited(Exception):
