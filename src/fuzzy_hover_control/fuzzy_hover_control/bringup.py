@@ -133,7 +133,9 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
         out[f"{prefix}/sim_node"] = {"ros__parameters": {
             "use_sim_time": False,  # the sim is the clock
             "time_mode": "lockstep" if lockstep else "realtime",
-            "lockstep_wait_for_wind": bool(lockstep),
+            # Lockstep waits for the wind of every step only when a gust can blow: without
+            # one the wind is zero throughout, and the extra round trip costs a third of the speed.
+            "lockstep_wait_for_wind": bool(lockstep and g is not None),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
             "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}}
@@ -143,7 +145,7 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             # controller and break repeatability. A sim that died still trips it.
             ctl["altitude_timeout_s"] = _LOCKSTEP_WATCHDOG_S
         out[f"{prefix}/controller_node"] = {"ros__parameters": ctl}
-        dist = {"publish_on_clock": bool(lockstep), "schedule_enabled": g is not None}
+        dist = {"publish_on_clock": bool(lockstep and g is not None), "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})

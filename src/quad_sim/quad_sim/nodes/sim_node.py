@@ -13,11 +13,12 @@ The sim is the clock of the system: samples are stamped with sim time
   (t0 + k/rate_hz, so the rate never drifts); ``/clock`` goes out every
   ``clock_decimation`` steps. With ``start_on_first_command`` the sim holds
   t = 0 until a controller answers, so a mission's t = 0 is its start.
-* ``lockstep``: the sim publishes ``/clock`` and the sample of step k, waits
-  until the command stamped with that sample has arrived (and the wind
-  sample, if ``lockstep_wait_for_wind``) or ``lockstep_timeout_s`` of wall
-  time passed, then steps. Runs as fast as the loop allows and repeats bit
-  for bit.
+* ``lockstep``: the sim publishes ``/clock`` and the sample of step k; the
+  callback that brings the command stamped with that sample (and the wind
+  sample, if ``lockstep_wait_for_wind``) steps the physics and publishes
+  sample k + 1. A steady-clock timer re-sends a sample nobody answered for
+  0.1 s, and after ``lockstep_timeout_s`` steps with the last command. Runs
+  as fast as the loop allows and repeats bit for bit.
 
 Bad commands (NaN, inf, negative, wrong length) are rejected, the last valid
 one stays in force, and a throttled warning says why; a command older than
@@ -34,6 +35,8 @@ from typing import Optional
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
@@ -81,8 +84,20 @@ class SimNode(Node):
             f"({s.initial_x_m:g}, {s.initial_y_m:g}, {s.initial_z_m:g}) m, hover rotor speed "
             f"{self._gate.hover_rad_s:.1f} rad/s, stale commands after {s.command_timeout_s:g} s: "
             f"{s.stale_command_policy}")
-        self._thread = threading.Thread(target=self._loop, name="sim_loop", daemon=True)
-        self._thread.start()
+        self._thread = None
+        if self._lockstep:
+            self._k = 0                # samples published so far - 1
+            self._pending_ns = None    # stamp of the sample waiting for its answer
+            self._sent_at = self._first_sent_at = time.monotonic()
+            self._ended = False
+            self._waiting_logged = False
+            self._last_step_ns = time.monotonic_ns()
+            self.create_timer(_RESEND_S, self._on_lockstep_timer,
+                              clock=RosClock(clock_type=ClockType.STEADY_TIME))
+            self._send_sample()
+        else:
+            self._thread = threading.Thread(target=self._loop, name="sim_loop", daemon=True)
+            self._thread.start()
 
     # ----------------------------------------------------------------- inputs
     def _build_sim(self, quad: QuadParams) -> None:
@@ -108,7 +123,7 @@ class SimNode(Node):
             self.get_logger().warning(f"rejected motor command: {problem}; keeping the last valid one",
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
-        self._inputs_arrived.set()
+        self._inputs_changed()
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
         problem = self._wind.offer((msg.vector.x, msg.vector.y, msg.vector.z), self.sim.time_s)
@@ -116,15 +131,58 @@ class SimNode(Node):
             self.get_logger().warning(f"rejected {problem}", throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._wind_stamp_ns = stamp_to_ns(msg.header.stamp)
-        self._inputs_arrived.set()
+        self._inputs_changed()
 
-    # ------------------------------------------------------------------- loop
+    def _inputs_changed(self) -> None:
+        if self._lockstep:
+            self._lockstep_step()
+        else:
+            self._inputs_arrived.set()
+
+    # --------------------------------------------------------------- lockstep
+    def _send_sample(self) -> None:
+        self._pending_ns = self._publish_sample(self._k)
+        self._sent_at = time.monotonic()
+
+    def _lockstep_step(self, forced: bool = False) -> None:
+        """Step if the pending sample has its inputs (or ``forced``), then send the next."""
+        if self._ended or self._pending_ns is None:
+            return
+        if not (forced or self._have_inputs_for(self._pending_ns)):
+            return
+        if self._reached_end():
+            self._ended = True
+            return
+        if not self._advance(self._pending_ns):
+            return
+        self._k += 1
+        now = time.monotonic_ns()
+        self.stats.add((now - self._last_step_ns) * 1e-9)
+        self._last_step_ns = now
+        self._first_sent_at = time.monotonic()
+        self._send_sample()
+
+    def _on_lockstep_timer(self) -> None:
+        """Re-send an unanswered sample; after lockstep_timeout_s step without its answer."""
+        if self._ended or time.monotonic() - self._sent_at < _RESEND_S:
+            return
+        if self._k == 0:
+            if not self._waiting_logged:
+                self.get_logger().info("waiting for the first motor command at t = 0")
+                self._waiting_logged = True
+        elif time.monotonic() - self._first_sent_at >= self.settings.lockstep_timeout_s:
+            self.get_logger().warning(
+                f"lockstep: no command for t={self.sim.time_s:.3f} s within "
+                f"{self.settings.lockstep_timeout_s:g} s; stepping with the last one",
+                throttle_duration_sec=_WARN_PERIOD_S)
+            self._lockstep_step(forced=True)
+            return
+        self._send_sample()
+
+    # -------------------------------------------------------------- real time
     def _loop(self) -> None:
         try:
-            if self._lockstep:
-                self._run_lockstep()
-            else:
-                self._run_realtime()
+            self._run_realtime()
         except Exception as exc:  # the loop must never die silently
             self.get_logger().fatal(f"simulation loop failed: {exc!r}")
             self._fail()
@@ -139,7 +197,10 @@ class SimNode(Node):
         next_stats = self.settings.stats_period_s
         while not self._stop.is_set():
             self._publish_sample(k)
-            if self._at_end() or not self._advance():
+            if self._reached_end():
+                self._stop.wait()
+                return
+            if not self._advance():
                 return
             k += 1
             deadline = t0 + k * period_ns
@@ -157,25 +218,13 @@ class SimNode(Node):
                 self.stats.reset_window()
                 next_stats += self.settings.stats_period_s
 
-    def _run_lockstep(self) -> None:
-        last = time.monotonic_ns()
-        k = 0
-        while not self._stop.is_set():
-            stamp_ns = self._wait_for_inputs(k)
-            if stamp_ns is None or self._at_end() or not self._advance(stamp_ns):
-                return
-            k += 1
-            now = time.monotonic_ns()
-            self.stats.add((now - last) * 1e-9)
-            last = now
-
     def _wait_for_inputs(self, k: int):
-        """Publish sample k and wait for its command (lockstep, or the start); None when stopping.
+        """Real time with start_on_first_command: publish sample k and wait for
+        its command; None when stopping.
 
         The sample is sent again every ``_RESEND_S`` while waiting (a reader
         that matched late would otherwise never see it). Step 0 waits as long
-        as it takes, so every run starts from the same first command; later
-        steps give up after ``lockstep_timeout_s`` and keep the last command.
+        as it takes; later steps give up after ``lockstep_timeout_s``.
         """
         started = time.monotonic()
         warned = False
@@ -208,13 +257,12 @@ class SimNode(Node):
             return False
         return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
 
-    def _at_end(self) -> bool:
-        """True once ``end_time_s`` is reached: log it, and stop stepping for good."""
+    def _reached_end(self) -> bool:
+        """True once ``end_time_s`` is reached (logged once): no more steps."""
         end = self.settings.end_time_s
         if end <= 0.0 or self.sim.time_s < end - 0.5 * self.settings.dt_s:
             return False
         self.get_logger().info(f"reached end_time_s = {end:g} s; holding the state until stopped")
-        self._stop.wait()
         return True
 
     def _advance(self, stamp_ns: Optional[int] = None) -> bool:
@@ -279,7 +327,8 @@ class SimNode(Node):
         """Stop the loop and log the timing summary (called by the runner)."""
         self._stop.set()
         self._inputs_arrived.set()
-        self._thread.join(timeout=2.0)
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
         self.get_logger().info(
             f"stopped at t={self.sim.time_s:.3f} s, altitude {self.sim.altitude_m:.3f} m; "
             f"commands accepted {self._gate.accepted}, rejected {self._gate.rejected}; "
