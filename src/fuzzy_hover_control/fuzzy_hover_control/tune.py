@@ -53,9 +53,14 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
     ap.add_argument("--popsize", type=int, default=tuning.TuneSettings.popsize,
-                    help="population = popsize x 8 (default: %(default)s)")
+                    help=f"population = popsize x {len(tuning.SPACE)} (default: %(default)s)")
     ap.add_argument("--generations", type=int, default=tuning.TuneSettings.generations,
                     help="generations (default: %(default)s)")
+    ap.add_argument("--robust-draws", type=int, default=0,
+                    help="add the robustness term: fly this many fixed Monte-Carlo draws of "
+                         "the gust scenario per candidate (default: %(default)s = off)")
+    ap.add_argument("--start-from", type=Path,
+                    help="put this tuned YAML's sets into the initial population")
     ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
     ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
     rob = ap.add_argument_group("robustness (Monte-Carlo)")
@@ -67,8 +72,8 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
                          "print the table and write docs/tuning_<scenario>.png")
     args = ap.parse_args(argv)
-    if args.popsize < 1 or args.generations < 0:
-        ap.error("--popsize must be >= 1 and --generations >= 0")
+    if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0:
+        ap.error("--popsize must be >= 1, --generations and --robust-draws >= 0")
     return args
 
 
@@ -141,9 +146,14 @@ def main(argv: Optional[list[str]] = None) -> int:
         return 0
 
     checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
+    x0 = None
+    if args.start_from is not None:
+        x0 = tuple(float(v) for v in tuning.vector_from_params(tuning.load_tuned(args.start_from)))
     settings = tuning.TuneSettings(seed=args.seed, popsize=args.popsize,
-                                   generations=args.generations)
-    tuner = tuning.Tuner(scenarios, settings, quad, checkpoint=checkpoint, log=say)
+                                   generations=args.generations, x0=x0)
+    weights = tuning.CostWeights(robust_draws=args.robust_draws)
+    tuner = tuning.Tuner(scenarios, settings, quad, weights=weights, checkpoint=checkpoint,
+                         log=say)
     say(f"tuning on {', '.join(names)}: population {tuner.solver.num_population_members}, "
         f"{settings.generations} generations, seed {settings.seed}; checkpoint {checkpoint}")
     interrupted = False

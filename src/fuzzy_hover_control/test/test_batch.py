@@ -81,3 +81,20 @@ def test_throughput_reports_vehicle_seconds_per_second():
         v = batch.throughput(n, 0.5)
         print(f"\nbatch N={n}: {v:.0f} vehicle-sim-s per wall-s")
         assert v > 0
+
+
+def test_batch_five_sets_equal_scalar(gust):
+    """Five sets NB..PB in the P part (and the D part): batch == headless."""
+    from fuzzy_hover_control.core.controllers import FuzzyPDParams
+    p = FuzzyPDParams(error_range_m=6.0, error_points_m=(-2.0, -0.3, 0.0, 0.8, 6.0),
+                      p_output_range_rad_s=300.0,
+                      p_output_points_rad_s=(-300.0, -150.0, 0.0, 120.0, 250.0),
+                      error_rate_range_m_s=3.0, error_rate_points_m_s=(-3.0, -1.0, 0.0, 0.5, 3.0),
+                      d_output_range_rad_s=200.0,
+                      d_output_points_rad_s=(-200.0, -120.0, 0.0, 100.0, 200.0))
+    sc = dataclasses.replace(gust, duration_s=17.0)
+    ref = fly(sc, make_controller("fuzzy_pd", p))
+    tr = batch.simulate(sc, batch.BatchFuzzyPD(2, [p, p]))
+    for i in range(2):
+        assert_allclose(tr.altitude_m[:, i], ref.altitude_m, rtol=0, atol=1e-9)
+    assert np.array_equal(tr.saturated[:, 0], ref.saturated)

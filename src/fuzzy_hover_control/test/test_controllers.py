@@ -143,3 +143,71 @@ def test_params_validation_and_factory():
         make_controller("fuzzy_pd", {"error_rang_m": 3})
     c = make_controller("fuzzy_pd", {"defuzz": "centroid", "error_points_m": [-5, 0, 5]})
     assert c.params.error_points_m == (-5, 0, 5) and c.p_part.defuzz == "centroid"
+
+
+# ---------------------------------------------------------------- five sets per part
+FIVE = dict(error_range_m=5.0, error_points_m=(-4.0, -1.0, 0.0, 0.5, 3.0),
+            p_output_range_rad_s=300.0, p_output_points_rad_s=(-200.0, -150.0, 0.0, 100.0, 200.0))
+
+
+def test_five_set_height_map_is_piecewise_linear_through_the_points():
+    """NB, NS, Z, PS, PB with rules NB->NB .. PB->PB: under height defuzz the P
+    map runs through (p0, (q0 - S)/2), (p1, q1), (p2, q2), (p3, q3),
+    (p4, (q4 + S)/2), linear in between and flat outside [p0, p4]."""
+    import numpy as np
+    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    fp, _ = build_fuzzy_parts(FuzzyPDParams(**FIVE))
+    assert [s.name for s in fp.input_sets] == ["NB", "NS", "Z", "PS", "PB"]
+    xp = [-4.0, -1.0, 0.0, 0.5, 3.0]
+    yp = [(-200.0 - 300.0) / 2, -150.0, 0.0, 100.0, (200.0 + 300.0) / 2]
+    xs = np.linspace(-5.0, 5.0, 401)
+    assert_allclose([fp(x) for x in xs], np.interp(xs, xp, yp), atol=1e-9)
+    # centroid defuzzification also runs on five sets (monotone, odd-ish)
+    fc, _ = build_fuzzy_parts(FuzzyPDParams(**FIVE, defuzz="centroid"))
+    vals = [fc(x) for x in xs]
+    assert all(np.diff(vals) >= -1e-9)
+
+
+def test_five_set_symmetric_map_is_odd_and_concave_on_each_side():
+    import numpy as np
+    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    p = FuzzyPDParams(error_range_m=4.0, error_points_m=(-4.0, -0.5, 0.0, 0.5, 4.0),
+                      p_output_range_rad_s=250.0,
+                      p_output_points_rad_s=(-250.0, -150.0, 0.0, 150.0, 250.0),
+                      error_rate_range_m_s=2.0, error_rate_points_m_s=(-2.0, -0.4, 0.0, 0.4, 2.0),
+                      d_output_range_rad_s=100.0,
+                      d_output_points_rad_s=(-100.0, -60.0, 0.0, 60.0, 100.0))
+    fp, fd = build_fuzzy_parts(p)
+    xs = np.linspace(0.0, 4.0, 81)
+    assert_allclose([fp(-x) for x in xs], [-fp(x) for x in xs], atol=1e-9)
+    assert fp(0.0) == 0.0 and fp(0.5) == pytest.approx(150.0) and fp(4.0) == pytest.approx(250.0)
+    slopes = np.diff([fp(x) for x in xs]) / np.diff(xs)
+    assert slopes[0] == pytest.approx(300.0) and slopes[-1] == pytest.approx(100.0 / 3.5)
+    assert fd(0.4) == pytest.approx(60.0) and fd(-2.0) == pytest.approx(-100.0)
+
+
+def test_paper_defaults_unchanged_by_five_set_support():
+    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    fp, fd = build_fuzzy_parts(FuzzyPDParams())
+    assert [s.name for s in fp.input_sets] == ["NS", "Z", "PS"]
+    assert fp(7.5) == pytest.approx(500.0) and fd(-2.5) == pytest.approx(-250.0)
+    assert fp(20.0) == pytest.approx(1000.0)
+
+
+@pytest.mark.parametrize("field,value,match", [
+    ("error_points_m", (-1.0, 0.0, 1.0, 2.0), "expected"),
+    ("error_points_m", (-1.0, 0.0), "expected"),
+    ("error_points_m", (-1.0, 0.5, 0.0, 0.5, 1.0), "strictly increasing"),
+    ("error_points_m", (-6.0, -1.0, 0.0, 1.0, 2.0), "inside"),
+    ("p_output_points_rad_s", (-200.0, -150.0, 0.0, 100.0, 400.0), "inside"),
+])
+def test_five_set_validation(field, value, match):
+    with pytest.raises(ValueError, match=match):
+        FuzzyPDParams(**{**FIVE, field: value})
+
+
+def test_five_set_input_needs_five_set_output():
+    with pytest.raises(ValueError, match="same number of sets"):
+        FuzzyPDParams(error_range_m=5.0, error_points_m=(-4.0, -1.0, 0.0, 0.5, 3.0))
+    with pytest.raises(ValueError, match="same number of sets"):
+        FuzzyPDParams(p_output_points_rad_s=(-900.0, -100.0, 0.0, 100.0, 900.0))

@@ -9,25 +9,54 @@ from fuzzy_hover_control.core import robustness, tuning
 
 TUNED = Path(__file__).resolve().parents[3] / "config" / "fuzzy_pd_tuned.yaml"
 
+#: Measured with the committed preset: fraction of 200 draws (seed 3) with
+#: overshoot <= 5 % and no saturation oscillation (docs/tuning.md).
+MEASURED_CRITERION_FRAC = 0.17
+FLOOR_MARGIN = 0.03
 
-def test_tuned_sets_are_robust_in_a_small_monte_carlo():
+
+@pytest.fixture(scope="module")
+def tuned_sweep():
     pert = robustness.draw(200, seed=3)
-    res = robustness.sweep("fuzzy_pd", tuning.load_tuned(TUNED), pert, seed=3)
-    ok = (res["overshoot_pct"] <= 5.0) & ~res["oscillating"]
-    print(f"\ntuned, 200 draws: overshoot <= 5 % and no oscillation in {100 * ok.mean():.1f} %;"
+    return pert, robustness.sweep("fuzzy_pd", tuning.load_tuned(TUNED), pert, seed=3)
+
+
+def test_tuned_sets_regression_floor_in_a_small_monte_carlo(tuned_sweep):
+    pert, res = tuned_sweep
+    frac = float(robustness.criterion(res).mean())
+    print(f"\ntuned, 200 draws: overshoot <= 5 % and no oscillation in {100 * frac:.1f} %;"
           f" worst {robustness.worst_case(res, pert)}")
     assert np.isfinite(res["overshoot_pct"]).all()
-    if ok.mean() < 0.99:
-        # Known (docs/tuning.md, "Monte-Carlo"): light vehicles (b/m up to +37 %)
-        # have under half the nominal braking authority at 700 rad/s, and heavy
-        # ones (b/m down to -25 %) hover at the 1000 rad/s limit, where altitude
-        # noise makes the command hit the limit again and again.
-        pytest.xfail(f"only {100 * ok.mean():.1f} % of the draws meet the criterion (target 99 %)")
+    assert frac >= MEASURED_CRITERION_FRAC - FLOOR_MARGIN
 
 
-def test_draws_are_seeded_and_inside_the_ranges():
-    a, b = robustness.draw(50, 1), robustness.draw(50, 1)
+def test_tuned_sets_meet_the_99_percent_criterion(tuned_sweep):
+    _, res = tuned_sweep
+    frac = float(robustness.criterion(res).mean())
+    if frac < 0.99:
+        pytest.xfail(f"stretch target: {100 * frac:.1f} % of the draws meet the criterion "
+                     "(target 99 %); see docs/tuning.md 'Monte-Carlo'")
+    assert frac >= 0.99
+
+
+def test_draws_are_seeded_flyable_and_inside_the_ranges():
+    a, b = robustness.draw(300, 1), robustness.draw(300, 1)
     assert np.array_equal(a.mass_scale, b.mass_scale)
+    assert np.array_equal(a.noise_std_m, b.noise_std_m)
     assert a.mass_scale.min() >= 0.8 and a.mass_scale.max() <= 1.2
+    assert a.thrust_scale.min() >= 0.9 and a.thrust_scale.max() <= 1.1
     assert set(np.unique(a.delay_steps)) <= {0, 1, 2, 3}
-    assert a.noise_std_m.max() <= 0.02
+    assert a.noise_std_m.max() <= 0.005
+    assert robustness.feasible(a.mass_scale, a.thrust_scale).all()
+    assert robustness.draw_stats["rejected"] > 0          # heavy/weak vehicles were redrawn
+    raw = robustness.draw(300, 1, feasible_only=False)
+    assert not robustness.feasible(raw.mass_scale, raw.thrust_scale).all()
+    # the vehicle that needs 1005 rad/s to hover is infeasible; nominal is feasible
+    assert not robustness.feasible(1.2, 0.9) and robustness.feasible(1.0, 1.0)
+
+
+def test_oscillation_definition_counts_late_switches_only():
+    res = {"overshoot_pct": np.array([1.0, 1.0, 6.0]),
+           "oscillating": np.array([2, 3, 0]) > robustness.OSCILLATION_SWITCHES}
+    assert robustness.OSCILLATION_SWITCHES == 2
+    assert list(robustness.criterion(res)) == [True, False, False]

@@ -65,11 +65,20 @@ def altitude_gain(quad: QuadParams) -> float:
     return 8.0 * quad.thrust_coeff_n_s2 * hover_rotor_speed_rad_s(quad) / quad.mass_kg
 
 
+#: Set names and rules by the number of breakpoints per variable.
+SET_NAMES = {3: ("NS", "Z", "PS"), 5: ("NB", "NS", "Z", "PS", "PB")}
+FIVE_SET_RULES = tuple((n, n) for n in SET_NAMES[5])
+
+
 def _check_points(name: str, pts: tuple, rng: float) -> None:
-    if len(pts) not in (0, 3):
-        raise ValueError(f"parameter '{name}': expected [] or 3 breakpoints [NS|Z, apex, Z|PS], "
-                         f"got {list(pts)!r}")
-    if pts and not (-rng <= pts[0] < pts[1] < pts[2] <= rng):
+    if len(pts) not in (0, 3, 5):
+        raise ValueError(f"parameter '{name}': expected [] , 3 breakpoints [NS|Z, apex, Z|PS] "
+                         f"or 5 breakpoints [NB|NS, NS apex, Z apex, PS apex, PS|PB], "
+                         f"got {len(pts)}: {list(pts)!r}")
+    if pts and not all(math.isfinite(float(v)) for v in pts):
+        raise ValueError(f"parameter '{name}' = {list(pts)!r}: breakpoints must be finite")
+    if pts and not (-rng <= pts[0] and pts[-1] <= rng
+                    and all(a < b for a, b in zip(pts, pts[1:]))):
         raise ValueError(f"parameter '{name}' = {list(pts)!r}: breakpoints must be strictly "
                          f"increasing and inside [-{rng:g}, {rng:g}]")
 
@@ -82,6 +91,15 @@ class FuzzyPDParams:
     three sets given by three breakpoints ``(p0, p1, p2)``: NS = down_linear
     (p0, p1), Z = triangle (p0, p1, p2), PS = up_linear (p1, p2). An empty
     list means ``(-range, 0, +range)``, i.e. the sets span the universe.
+
+    Beyond the paper, a ``*_points`` list may hold five breakpoints
+    ``(p0, .., p4)``: sets NB = down_linear (p0, p1), NS = triangle (p0, p1,
+    p2), Z = triangle (p1, p2, p3), PS = triangle (p2, p3, p4), PB = up_linear
+    (p3, p4). A part with five sets uses the rules NB->NB, NS->NS, Z->Z,
+    PS->PS, PB->PB, so its input *and* output lists must both have five
+    breakpoints (an empty list stands for three). With height
+    defuzzification the map then runs through (p0, (q0 - S)/2), (p1, q1),
+    (p2, q2), (p3, q3), (p4, (q4 + S)/2): four linear segments.
     The paper's figures with the breakpoints are missing; the defaults are
     our choice (see the package notes / compare.py for the evaluation).
     """
@@ -90,21 +108,21 @@ class FuzzyPDParams:
         15.0, unit="m", doc="P input universe [-r, r] for e = z_ref - z (paper: 15)",
         low=1e-3, high=1e3)
     error_points_m: tuple = param(
-        [], unit="m", doc="P input breakpoints [p0, p1, p2]; [] = [-r, 0, r]")
+        [], unit="m", doc="P input breakpoints [p0, p1, p2] or 5 (NB..PB); [] = [-r, 0, r]")
     p_output_range_rad_s: float = param(
         1000.0, unit="rad/s", doc="P output universe [-S, S] of the rotor-speed change",
         low=1.0, high=1e5)
     p_output_points_rad_s: tuple = param(
-        [], unit="rad/s", doc="P output breakpoints [p0, p1, p2]; [] = [-S, 0, S]")
+        [], unit="rad/s", doc="P output breakpoints, as many as the input's; [] = [-S, 0, S]")
     error_rate_range_m_s: float = param(
         5.0, unit="m/s", doc="D input universe [-dz, dz] for de/dt", low=1e-3, high=1e3)
     error_rate_points_m_s: tuple = param(
-        [], unit="m/s", doc="D input breakpoints [p0, p1, p2]; [] = [-dz, 0, dz]")
+        [], unit="m/s", doc="D input breakpoints [p0, p1, p2] or 5 (NB..PB); [] = [-dz, 0, dz]")
     d_output_range_rad_s: float = param(
         500.0, unit="rad/s", doc="D output universe (paper: 500, half the P range)",
         low=1.0, high=1e5)
     d_output_points_rad_s: tuple = param(
-        [], unit="rad/s", doc="D output breakpoints [p0, p1, p2]; [] = [-D, 0, D]")
+        [], unit="rad/s", doc="D output breakpoints, as many as the input's; [] = [-D, 0, D]")
     defuzz: str = param(
         "height", unit="-", doc="defuzzification: 'height' (linear map) or 'centroid'",
         choices=DEFUZZ_METHODS)
@@ -121,6 +139,13 @@ class FuzzyPDParams:
                       self.error_rate_range_m_s)
         _check_points("d_output_points_rad_s", self.d_output_points_rad_s,
                       self.d_output_range_rad_s)
+        for part, a, b in (("P", "error_points_m", "p_output_points_rad_s"),
+                           ("D", "error_rate_points_m_s", "d_output_points_rad_s")):
+            na, nb = len(getattr(self, a)) or 3, len(getattr(self, b)) or 3
+            if na != nb:
+                raise ValueError(f"{part} part: '{a}' has {na} breakpoints but '{b}' has {nb} "
+                                 "('[]' counts as 3); input and output need the same number "
+                                 "of sets (rules NS->NS, ... or NB->NB, ...)")
 
 
 def _three_sets(pts: tuple, rng: float):
@@ -128,15 +153,27 @@ def _three_sets(pts: tuple, rng: float):
     return [DownLinear("NS", p0, p1), Triangle("Z", p0, p1, p2), UpLinear("PS", p1, p2)]
 
 
+def _sets(pts: tuple, rng: float):
+    """NS, Z, PS (0 or 3 breakpoints) or NB, NS, Z, PS, PB (5 breakpoints)."""
+    if len(pts) != 5:
+        return _three_sets(pts, rng)
+    p0, p1, p2, p3, p4 = pts
+    return [DownLinear("NB", p0, p1), Triangle("NS", p0, p1, p2), Triangle("Z", p1, p2, p3),
+            Triangle("PS", p2, p3, p4), UpLinear("PB", p3, p4)]
+
+
+def _rules(pts: tuple):
+    return FIVE_SET_RULES if len(pts) == 5 else PAPER_RULES
+
+
 def build_fuzzy_parts(p: FuzzyPDParams) -> tuple[SisoMamdani, SisoMamdani]:
     """The (P, D) SISO Mamdani systems described by ``p``."""
     er, s = p.error_range_m, p.p_output_range_rad_s
     dz, dd = p.error_rate_range_m_s, p.d_output_range_rad_s
-    fp = SisoMamdani(_three_sets(p.error_points_m, er), _three_sets(p.p_output_points_rad_s, s),
-                     PAPER_RULES, (-er, er), (-s, s), p.defuzz)
-    fd = SisoMamdani(_three_sets(p.error_rate_points_m_s, dz),
-                     _three_sets(p.d_output_points_rad_s, dd),
-                     PAPER_RULES, (-dz, dz), (-dd, dd), p.defuzz)
+    fp = SisoMamdani(_sets(p.error_points_m, er), _sets(p.p_output_points_rad_s, s),
+                     _rules(p.error_points_m), (-er, er), (-s, s), p.defuzz)
+    fd = SisoMamdani(_sets(p.error_rate_points_m_s, dz), _sets(p.d_output_points_rad_s, dd),
+                     _rules(p.error_rate_points_m_s), (-dz, dz), (-dd, dd), p.defuzz)
     return fp, fd
 
 

@@ -8,16 +8,35 @@ mass                   x U(0.8, 1.2)  (the controller keeps the nominal
 thrust coefficient b   x U(0.9, 1.1)
 gust speed             U(0, 1.5) x 6.5 m/s upward, 2 s
 gust start             U(12, 18) s
-altitude noise         Gaussian, std U(0, 0.02) m per sample
+altitude noise         Gaussian, std U(0, 5 mm) per sample (500 Hz)
 sensor delay           0..3 steps of 2 ms (uniform integer)
 =====================  =====================================================
+
+Flyable vehicles only. A draw whose hover speed ``w_h sqrt(m/b)`` is above
+``HOVER_MAX_FRAC`` x the maximum rotor speed (less than ~10 % thrust
+margin: mass x1.2 with b x0.9 needs 1005 rad/s > 1000) or below the minimum
+plus ``HOVER_MIN_MARGIN_RAD_S`` (it could not descend) is not a vehicle any
+controller can fly; :func:`draw` rejects it and draws again from the same
+generator (deterministic), and counts the rejections (``draw_stats``).
+
+Noise: 5 mm std is a filtered barometer / a lidar or ultrasonic rangefinder
+at short range (typ. 1-10 mm at these heights; raw barometers are ~10-50 cm
+but are always fused/filtered before an altitude loop). The controllers
+differentiate the altitude at 500 Hz through a 10 Hz first-order filter;
+white noise of std s then gives a rate estimate with a std of about
+60 s^-1 x s: ~0.3 m/s at 5 mm, ~1.2 m/s at 2 cm. The latter drives any
+useful D slope (100-300 rad/s per m/s) into the rotor limits at every
+sample, so the old 0..2 cm range tested the rate filter, not the sets.
 
 Every controller flies the same draws (common random numbers, the same noise
 sequence) with :func:`.batch.simulate`. Per draw: settling time (2 % band,
 up to the gust; nan = never settles), overshoot, gust peak deviation and
-``oscillating``: more than :data:`OSCILLATION_SWITCHES` saturation on/off
-switches in the last quarter of the mission (after the climb and the gust
-have settled), i.e. the rotors keep hitting their limits.
+``oscillating`` ("saturates into oscillation"): more than
+:data:`OSCILLATION_SWITCHES` saturation on/off switches in the last quarter
+of the mission (t > 22.5 s of 30 s, after the climb and the latest gust,
+which ends by 20 s, have settled), i.e. the rotors keep hitting their
+limits. The criterion of the issue is ``overshoot <= 5 % and not
+oscillating`` (:func:`criterion`).
 """
 
 from __future__ import annotations
@@ -35,13 +54,16 @@ from .batch import Perturbations, batch_controller, metrics_of, saturation_switc
 from .scenario import GustSpec, Scenario
 
 __all__ = ["RANGES", "draw", "sweep", "summarize", "default_scenario", "controllers",
-           "report", "OSCILLATION_SWITCHES"]
+           "report", "OSCILLATION_SWITCHES", "criterion", "feasible", "draw_stats"]
 
 #: (low, high) of each perturbation (see the module doc).
 RANGES = {"mass_scale": (0.8, 1.2), "thrust_scale": (0.9, 1.1), "gust_factor": (0.0, 1.5),
-          "gust_start_s": (12.0, 18.0), "noise_std_m": (0.0, 0.02), "delay_steps": (0, 3)}
+          "gust_start_s": (12.0, 18.0), "noise_std_m": (0.0, 0.005), "delay_steps": (0, 3)}
 NOMINAL_GUST_M_S = 6.5
 OSCILLATION_SWITCHES = 2
+CRITERION_OVERSHOOT_PCT = 5.0
+HOVER_MAX_FRAC = 0.95          # hover speed <= 0.95 x max rotor speed (thrust margin)
+HOVER_MIN_MARGIN_RAD_S = 20.0  # hover speed >= min rotor speed + this (can descend)
 CHUNK = 500  # vehicles per batch (memory: ~0.25 kB per vehicle and step)
 
 
@@ -52,17 +74,51 @@ def default_scenario() -> Scenario:
                     gust=GustSpec(start_s=15.0, duration_s=2.0, speed_m_s=NOMINAL_GUST_M_S))
 
 
-def draw(n: int, seed: int) -> Perturbations:
-    """n perturbation draws (seeded, uniform over :data:`RANGES`)."""
-    rng = np.random.default_rng(seed)
+def feasible(mass_scale, thrust_scale, quad: Optional[QuadParams] = None) -> np.ndarray:
+    """Vehicles that can hover with margin (see the module doc)."""
+    quad = quad if quad is not None else QuadParams()
+    w = hover_rotor_speed_rad_s(quad) * np.sqrt(np.asarray(mass_scale) / np.asarray(thrust_scale))
+    return (w <= HOVER_MAX_FRAC * quad.max_rotor_speed_rad_s) & \
+        (w >= quad.min_rotor_speed_rad_s + HOVER_MIN_MARGIN_RAD_S)
+
+
+#: Rejected (infeasible) and accepted draws of the last :func:`draw` call.
+draw_stats = {"accepted": 0, "rejected": 0}
+
+
+def _raw_draw(rng, n: int) -> dict:
     u = lambda key: rng.uniform(*RANGES[key], n)  # noqa: E731
-    mass, thrust, gust, start, noise = (u("mass_scale"), u("thrust_scale"), u("gust_factor"),
-                                        u("gust_start_s"), u("noise_std_m"))
+    d = {k: u(k) for k in ("mass_scale", "thrust_scale", "gust_factor", "gust_start_s",
+                           "noise_std_m")}
     lo, hi = RANGES["delay_steps"]
-    delay = rng.integers(lo, hi + 1, n)
-    return Perturbations(mass_scale=mass, thrust_scale=thrust,
-                         gust_speed_m_s=gust * NOMINAL_GUST_M_S, gust_start_s=start,
-                         noise_std_m=noise, delay_steps=delay)
+    d["delay_steps"] = rng.integers(lo, hi + 1, n)
+    return d
+
+
+def draw(n: int, seed: int, quad: Optional[QuadParams] = None,
+         feasible_only: bool = True) -> Perturbations:
+    """n perturbation draws (seeded, uniform over :data:`RANGES`); with
+    ``feasible_only`` infeasible vehicles are rejected and redrawn."""
+    rng = np.random.default_rng(seed)
+    parts, got, rejected = [], 0, 0
+    while got < n:
+        d = _raw_draw(rng, n)
+        ok = feasible(d["mass_scale"], d["thrust_scale"], quad) if feasible_only \
+            else np.ones(n, bool)
+        rejected += int((~ok).sum())
+        parts.append({k: v[ok] for k, v in d.items()})
+        got += int(ok.sum())
+    d = {k: np.concatenate([p[k] for p in parts])[:n] for k in parts[0]}
+    draw_stats.update(accepted=n, rejected=rejected)
+    return Perturbations(mass_scale=d["mass_scale"], thrust_scale=d["thrust_scale"],
+                         gust_speed_m_s=d["gust_factor"] * NOMINAL_GUST_M_S,
+                         gust_start_s=d["gust_start_s"], noise_std_m=d["noise_std_m"],
+                         delay_steps=d["delay_steps"])
+
+
+def criterion(res: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Per draw: overshoot <= 5 % and no saturation oscillation (the issue's)."""
+    return (res["overshoot_pct"] <= CRITERION_OVERSHOOT_PCT) & ~res["oscillating"]
 
 
 def sweep(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario] = None,
@@ -110,6 +166,7 @@ def summarize(res: Mapping[str, np.ndarray]) -> dict[str, float]:
     s["settled_frac"] = float(np.mean(np.isfinite(settle)))
     s["oscillating_frac"] = float(np.mean(res["oscillating"]))
     s["overshoot_le5_frac"] = float(np.mean(res["overshoot_pct"] <= 5.0))
+    s["criterion_frac"] = float(np.mean(criterion(res)))
     return s
 
 
@@ -144,10 +201,10 @@ def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
            quad: Optional[QuadParams] = None, markdown: bool = False,
            feedforward: str = "nominal", log: Callable[[str], None] = print) -> str:
     """Sweep every controller over the same draws; the distribution table."""
-    pert = draw(draws, seed)
+    pert = draw(draws, seed, quad)
     header = ["controller", "settled", "settling med / p95 / worst [s]",
               "overshoot med / p95 / worst [%]", "gust med / p95 / worst [m]",
-              "|final error| p95 [m]", "oscillating"]
+              "|final error| p95 [m]", "oscillating", "os <= 5 % and not oscillating"]
     rows, worst = [], []
     for label, (kind, params) in controllers(tuned_path).items():
         res = sweep(kind, params, pert, quad=quad, feedforward=feedforward, seed=seed)
@@ -157,10 +214,11 @@ def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
                      " / ".join(_f(s[f"settling_s_{q}"]) for q in ("median", "p95", "worst")),
                      " / ".join(_f(s[f"overshoot_pct_{q}"], 2) for q in ("median", "p95", "worst")),
                      " / ".join(_f(s[f"gust_m_{q}"]) for q in ("median", "p95", "worst")),
-                     _f(s["abs_final_error_m_p95"]), f"{100 * s['oscillating_frac']:.1f} %"])
+                     _f(s["abs_final_error_m_p95"]), f"{100 * s['oscillating_frac']:.1f} %",
+                     f"{100 * s['criterion_frac']:.1f} %"])
         worst.append(f"{label}: worst {worst_case(res, pert)}")
-    title = (f"Monte-Carlo, {draws} draws (seed {seed}), hover_8m_gust, feed-forward "
-             f"{feedforward}")
+    title = (f"Monte-Carlo, {draws} draws (seed {seed}; {draw_stats['rejected']} infeasible "
+             f"vehicles rejected and redrawn), hover_8m_gust, feed-forward {feedforward}")
     if markdown:
         lines = [title, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         lines += ["| " + " | ".join(r) + " |" for r in rows]

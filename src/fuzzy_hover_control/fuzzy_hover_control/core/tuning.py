@@ -15,7 +15,9 @@ redundant. We keep the apexes at zero (``p1 = q1 = 0``: no output at zero
 error / rate, so no steady offset from the sets) and search, per part, four
 numbers: the negative and positive breakpoints and the two saturation levels
 (given as the positive level and the ratio negative/positive, which the
-peaks' geometry limits to (0.5, 2)). See :data:`SPACE` for the bounds.
+peaks' geometry limits to (0.5, 2)). :data:`SPACE` gives the P part five
+sets (four more numbers: the two knees and their outputs), 12 in all; see
+it for the bounds.
 
 Cost (per scenario, summed over the scenarios tuned; :class:`CostWeights`)
 -------------------------------------------------------------------------
@@ -50,7 +52,7 @@ from scipy.optimize._differentialevolution import DifferentialEvolutionSolver
 
 from quad_sim.core.params import QuadParams
 
-from .batch import BatchFuzzyPD, saturation_switches, simulate
+from .batch import BatchFuzzyPD, metrics_of, saturation_switches, simulate
 from .controllers import FuzzyPDParams
 from .headless import evaluate
 from .report import time_optimal_bound_s
@@ -59,9 +61,11 @@ from .scenario import Scenario
 __all__ = ["SPACE", "CostWeights", "params_from_vector", "scenario_cost", "evaluate_candidates",
            "Tuner", "TuneSettings", "yaml_text", "load_tuned"]
 
-#: (name, low, high, meaning) of each searched number; ``log10_*`` are searched
-#: on a log scale (gains and breakpoints span decades).
-SPACE = (
+#: (name, low, high, meaning) of each searched number of the paper's three
+#: sets per part (the first preset); ``log10_*`` are searched on a log scale
+#: (gains and breakpoints span decades). :func:`params_from_vector` still
+#: accepts these 8-vectors.
+SPACE_3SET = (
     ("log10_p_neg_m", -1.3, 0.9, "P input breakpoint -p0 (NS full: above the setpoint), 0.05..8 m"),
     ("log10_p_pos_m", -1.3, 0.9, "P input breakpoint p2 (PS full: below the setpoint), 0.05..8 m"),
     ("log10_p_level_rad_s", 1.7, 2.78, "P output for e >= p2 (PS peak), 50..600 rad/s"),
@@ -71,8 +75,24 @@ SPACE = (
     ("log10_d_level_rad_s", 1.3, 2.78, "D output for de/dt >= p2 (PS peak), 20..600 rad/s"),
     ("d_ratio", 0.55, 1.8, "D output for de/dt <= p0 (NS peak), as a multiple of -d_level [-]"),
 )
+#: The searched space: five sets NB..PB in the P part (a knee on each side,
+#: so P(e) can bend like the sqrt of the time-optimal switching curve),
+#: three sets in the D part.
+SPACE = SPACE_3SET[:4] + (
+    ("log10_p_neg_knee", -1.7, -0.1, "P knee -p1 as a fraction of -p0 (NS apex), 0.02..0.8"),
+    ("log10_p_pos_knee", -1.7, -0.1, "P knee p3 as a fraction of p4 (PS apex), 0.02..0.8"),
+    ("p_neg_knee_out", 0.1, 0.95, "P output at -p1 as a fraction of the NB level [-]"),
+    ("p_pos_knee_out", 0.1, 0.95, "P output at p3 as a fraction of p_level [-]"),
+) + SPACE_3SET[4:]
 BOUNDS = [(lo, hi) for _, lo, hi, _ in SPACE]
-_LOG = np.array([name.startswith("log10_") for name, *_ in SPACE])
+
+
+def _is_log(space) -> np.ndarray:
+    return np.array([name.startswith("log10_") for name, *_ in space])
+
+
+_LOG = _is_log(SPACE)
+_LOG3 = _is_log(SPACE_3SET)
 
 
 def _sig(x: float, digits: int = 6) -> float:
@@ -88,16 +108,66 @@ def _part(neg: float, pos: float, level: float, ratio: float):
             (_sig(s - 2.0 * l_neg), 0.0, _sig(2.0 * l_pos - s)))
 
 
+def _part5(neg: float, pos: float, level: float, ratio: float, kn: float, kp: float,
+           on: float, op: float):
+    """Five sets NB..PB with the Z apex at 0: the map through (-neg, -l_neg),
+    (-kn neg, -on l_neg), (0, 0), (kp pos, op l_pos), (pos, l_pos). The knee
+    outputs are capped so that the output breakpoints stay increasing
+    (q0 = S - 2 l_neg < q1 needs on < 2 - S / l_neg)."""
+    l_pos, l_neg = level, ratio * level
+    s = max(l_pos, l_neg)
+    on = min(on, 2.0 - s / l_neg - 0.02)
+    op = min(op, 2.0 - s / l_pos - 0.02)
+    rng = max(neg, pos)
+    return (_sig(rng), (_sig(-neg), _sig(-kn * neg), 0.0, _sig(kp * pos), _sig(pos)), _sig(s),
+            (_sig(s - 2.0 * l_neg), _sig(-on * l_neg), 0.0, _sig(op * l_pos),
+             _sig(2.0 * l_pos - s)))
+
+
 def params_from_vector(x: Sequence[float], base: Optional[FuzzyPDParams] = None) -> FuzzyPDParams:
-    """FuzzyPDParams (6 significant digits) from a point of :data:`SPACE`."""
-    x = np.where(_LOG, 10.0 ** np.asarray(x, dtype=float), np.asarray(x, dtype=float))
-    er, ep, pr, pp = _part(*x[0:4])
-    dr, dp, dor, dop = _part(*x[4:8])
+    """FuzzyPDParams (6 significant digits) from a point of :data:`SPACE`
+    (12 numbers) or of :data:`SPACE_3SET` (8 numbers)."""
+    x = np.asarray(x, dtype=float)
+    if len(x) == len(SPACE_3SET):
+        x = np.where(_LOG3, 10.0 ** x, x)
+        er, ep, pr, pp = _part(*x[0:4])
+        dr, dp, dor, dop = _part(*x[4:8])
+    elif len(x) == len(SPACE):
+        x = np.where(_LOG, 10.0 ** x, x)
+        er, ep, pr, pp = _part5(*x[0:8])
+        dr, dp, dor, dop = _part(*x[8:12])
+    else:
+        raise ValueError(f"expected {len(SPACE)} or {len(SPACE_3SET)} numbers, got {len(x)}")
     return dataclasses.replace(base or FuzzyPDParams(), error_range_m=er, error_points_m=ep,
                                p_output_range_rad_s=pr, p_output_points_rad_s=pp,
                                error_rate_range_m_s=dr, error_rate_points_m_s=dp,
                                d_output_range_rad_s=dor, d_output_points_rad_s=dop,
                                defuzz="height")
+
+
+def vector_from_params(p: FuzzyPDParams) -> np.ndarray:
+    """The point of :data:`SPACE` of a height-defuzzified set with the Z apexes
+    at 0 (P: 3 or 5 sets, D: 3 sets); three P sets become five on the same
+    line (knees halfway), so the map is unchanged. Used to start a tuning
+    from an earlier preset (``TuneSettings.x0``)."""
+    def levels(q, s):
+        return -(q[0] - s) / 2.0, (q[-1] + s) / 2.0   # (l_neg, l_pos)
+
+    ep, pp, s = p.error_points_m, p.p_output_points_rad_s, p.p_output_range_rad_s
+    dp, dq, sd = p.error_rate_points_m_s, p.d_output_points_rad_s, p.d_output_range_rad_s
+    if len(ep) not in (3, 5) or len(dp) != 3:
+        raise ValueError("need explicit P points (3 or 5) and 3 D points")
+    ln, lp = levels(pp, s)
+    if len(ep) == 3:
+        kn = kp = on = op = 0.5
+    else:
+        kn, kp = ep[1] / ep[0], ep[3] / ep[4]
+        on, op = -pp[1] / ln, pp[3] / lp
+    dln, dlp = levels(dq, sd)
+    x = [math.log10(-ep[0]), math.log10(ep[-1]), math.log10(lp), ln / lp,
+         math.log10(kn), math.log10(kp), on, op,
+         math.log10(-dp[0]), math.log10(dp[-1]), math.log10(dlp), dln / dlp]
+    return np.clip(np.array(x), [b[0] for b in BOUNDS], [b[1] for b in BOUNDS])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -111,6 +181,16 @@ class CostWeights:
     w_gust: float = 0.25
     gust_ref_m: float = 0.5          # half the paper-faithful sets' ~1.0 m
     unsettled_penalty: float = 5.0   # settling term of a run that never settles
+    # Robustness term (0 draws = off): every candidate also flies the first
+    # gust scenario on ``robust_draws`` fixed draws of robustness.draw(seed
+    # ``robust_seed``; gust start and speed as multiples of that scenario's
+    # gust, see robust_penalty); per draw the penalty is the overshoot above
+    # ``robust_overshoot_pct`` (per %) plus 1 if it saturates into
+    # oscillation; w_robust times the mean over the draws is added.
+    robust_draws: int = 0
+    robust_seed: int = 11
+    w_robust: float = 2.0
+    robust_overshoot_pct: float = 3.0
 
 
 def scenario_cost(trace_vehicle, scenario: Scenario, quad: QuadParams,
@@ -134,20 +214,76 @@ def scenario_cost(trace_vehicle, scenario: Scenario, quad: QuadParams,
                       "itae": m.step.itae, "switches": sw, "gust_m": gust}
 
 
+def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: QuadParams,
+                   weights: CostWeights, dt_s: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
+    """Mean robustness penalty of each set over the fixed draws (see
+    :class:`CostWeights`) and the fraction of draws meeting the issue's
+    criterion (overshoot <= 5 %, no oscillation)."""
+    from . import robustness
+    k, n = weights.robust_draws, len(params)
+    pert = robustness.draw(k, weights.robust_seed, quad)
+    # The draws' gusts are those of robustness.default_scenario() (start U(12, 18) s
+    # around its 15 s, speed U(0, 1.5) x its 6.5 m/s): absolute times that only
+    # fit a 30 s mission. Carry them over to this scenario's gust as the same
+    # multiples of its start and speed (exactly the draws for hover_8m_gust).
+    nominal, g = robustness.default_scenario().gust, scenario.gust
+    pert = dataclasses.replace(pert,
+                               gust_start_s=pert.gust_start_s * (g.start_s / nominal.start_s),
+                               gust_speed_m_s=pert.gust_speed_m_s * (g.speed_m_s / nominal.speed_m_s))
+    idx = np.tile(np.arange(k), n)                     # vehicle j = candidate j // k, draw j % k
+    tiled = pert.take(idx)
+    ctl = BatchFuzzyPD(n * k, [p for p in params for _ in range(k)], quad)
+    tr = simulate(scenario, ctl, quad, tiled, dt_s=dt_s, seed=weights.robust_seed)
+    ms = metrics_of(tr, scenario, tiled)
+    os_ = np.array([m.step.overshoot_pct for m in ms]).reshape(n, k)
+    late = saturation_switches(tr.saturated, tr.t_s,
+                               after_s=0.75 * scenario.duration_s).reshape(n, k)
+    osc = late > robustness.OSCILLATION_SWITCHES
+    pen = np.maximum(0.0, os_ - weights.robust_overshoot_pct) + osc
+    ok = (os_ <= robustness.CRITERION_OVERSHOOT_PCT) & ~osc
+    return pen.mean(axis=1), ok.mean(axis=1)
+
+
+def _shape_groups(params: Sequence[FuzzyPDParams]) -> list[list[int]]:
+    """Indices of ``params`` grouped by the number of P and D sets (one
+    :class:`.batch.BatchFuzzyPD` holds parts of one shape only: e.g. the
+    paper-faithful 3-set default next to a 5-set tuned preset); in order of
+    first appearance, so a homogeneous list is one group in its own order."""
+    groups: dict[tuple, list[int]] = {}
+    for i, p in enumerate(params):
+        key = (len(p.error_points_m) or 3, len(p.error_rate_points_m_s) or 3)
+        groups.setdefault(key, []).append(i)
+    return list(groups.values())
+
+
 def evaluate_candidates(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
                         quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
                         dt_s: float = 0.002) -> tuple[np.ndarray, list[dict]]:
     """Total cost of each parameter set, and per-scenario numbers; one batch
-    per scenario with one vehicle per set."""
+    per scenario with one vehicle per set (plus one batch for the robustness
+    term, if on)."""
     quad = quad if quad is not None else QuadParams()
+    params = list(params)
     costs = np.zeros(len(params))
     info: list[dict] = [{} for _ in params]
+    groups = _shape_groups(params)
     for sc in scenarios:
-        tr = simulate(sc, BatchFuzzyPD(len(params), list(params), quad), quad, dt_s=dt_s)
+        for idx in groups:
+            tr = simulate(sc, BatchFuzzyPD(len(idx), [params[i] for i in idx], quad), quad,
+                          dt_s=dt_s)
+            for v, i in enumerate(idx):
+                j, d = scenario_cost(tr.vehicle(v), sc, quad, weights)
+                costs[i] += j
+                info[i][sc.name] = d
+    gusty = [sc for sc in scenarios if sc.gust is not None]
+    if weights.robust_draws > 0 and gusty:
+        pen, ok = np.zeros(len(params)), np.zeros(len(params))
+        for idx in groups:
+            pen[idx], ok[idx] = robust_penalty([params[i] for i in idx], gusty[0], quad,
+                                               weights, dt_s)
+        costs += weights.w_robust * pen
         for i in range(len(params)):
-            j, d = scenario_cost(tr.vehicle(i), sc, quad, weights)
-            costs[i] += j
-            info[i][sc.name] = d
+            info[i]["robust"] = {"penalty": float(pen[i]), "criterion_frac": float(ok[i])}
     return costs, info
 
 
@@ -157,18 +293,23 @@ class TuneSettings:
     """Differential-evolution settings (the defaults produced the preset)."""
 
     seed: int = 1
-    popsize: int = 5              # population = popsize * 8 candidates
+    popsize: int = 5              # population = popsize * len(SPACE) (12) candidates
     generations: int = 25
     mutation: tuple = (0.5, 1.0)
     recombination: float = 0.7
     strategy: str = "best1bin"
     tol: float = 0.0              # 0: always run every generation
+    x0: Optional[tuple] = None    # a point of SPACE put into the initial population
 
 
 def summary_line(info: dict) -> str:
     """One-line text of a candidate's per-scenario numbers."""
     parts = []
     for name, d in info.items():
+        if name == "robust":
+            parts.append(f"robust: penalty {d['penalty']:.3f}, criterion met in "
+                         f"{100 * d['criterion_frac']:.0f} % of the draws")
+            continue
         s = (f"{name}: settle {d['settling_s']:.3f} s ({d['ratio']:.3f}x) "
              f"os {d['overshoot_pct']:.2f} % sw {d['switches']}")
         if not math.isnan(d["gust_m"]):
@@ -181,7 +322,7 @@ class Tuner:
     """Differential evolution over :data:`SPACE` with a JSON checkpoint after
     every generation. ``run()`` continues from the checkpoint if ``resume``."""
 
-    VERSION = 1
+    VERSION = 2   # 2: the checkpoint also holds the solver's sample-index permutation
 
     def __init__(self, scenarios: Sequence[Scenario], settings: TuneSettings = TuneSettings(),
                  quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
@@ -203,6 +344,7 @@ class Tuner:
             self._objective, BOUNDS, strategy=s.strategy, maxiter=s.generations,
             popsize=s.popsize, tol=s.tol, mutation=s.mutation, recombination=s.recombination,
             rng=self._rng, polish=False, init="latinhypercube", updating="deferred",
+            x0=None if s.x0 is None else np.asarray(s.x0, dtype=float),
             workers=1, vectorized=True)
 
     # -- objective: x has shape (D, S) (vectorised) --
@@ -247,7 +389,13 @@ class Tuner:
         data = {"config": self._config(), "generation": self.generation, "nfev": sv._nfev,
                 "population": sv.population.tolist(),
                 "energies": sv.population_energies.tolist(),
-                "rng_state": self._rng.bit_generator.state, "history": self.history}
+                "rng_state": self._rng.bit_generator.state,
+                # best1bin draws its donors by shuffling this index array *in
+                # place* (_select_samples), so its order carries from one
+                # generation to the next: without it a resume is not bit-identical.
+                "population_index": sv._random_population_index.tolist(),
+                "scale": np.asarray(sv.scale, dtype=float).tolist(),
+                "history": self.history}
         tmp = self.checkpoint.with_suffix(".tmp")
         tmp.parent.mkdir(parents=True, exist_ok=True)
         tmp.write_text(json.dumps(data))
@@ -264,6 +412,9 @@ class Tuner:
         sv.feasible = np.ones(sv.num_population_members, bool)
         sv.constraint_violation = np.zeros((sv.num_population_members, 1))
         sv._nfev = int(data["nfev"])
+        sv._random_population_index = np.array(data["population_index"], dtype=int)
+        sv.scale = (tuple(data["scale"]) if isinstance(data["scale"], list)
+                    else float(data["scale"]))   # redrawn each generation when dithering
         self._rng.bit_generator.state = data["rng_state"]
         self.generation = int(data["generation"])
         self.history = list(data["history"])
