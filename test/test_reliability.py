@@ -161,3 +161,53 @@ def test_missing_params_file_exits_2(ros, tmp_path, node):
     assert proc.wait(20.0) == 2
     out = proc.log_path.read_text()
     assert "configuration error" in out and "Traceback" not in out
+
+
+@pytest.mark.dds
+def test_gust_called_for_pushes_the_hovering_vehicle_and_it_recovers(ros, hover_yaml, tmp_path):
+    """All three nodes in real time; a client calls trigger_gust on a vehicle
+    holding 2 m: the wind blows for its duration, the altitude rises while it
+    blows and returns inside the 2 % band afterwards."""
+    import numpy as np
+    from geometry_msgs.msg import Vector3Stamped
+
+    from fuzzy_hover_control.core.metrics import disturbance_metrics
+    from hover_msgs.srv import TriggerGust
+
+    ctl_params = _override(tmp_path, "ctl", "/**/controller_node", target_altitude_m=2.0)
+    ros.start("sim_node", params_file=hover_yaml)
+    ros.start("disturbance_node", params_file=hover_yaml)
+    ros.start("controller_node", "--params-file", str(ctl_params), params_file=hover_yaml)
+    alts: list[tuple[float, float]] = []   # (sim stamp [s], altitude [m])
+    wind: list[tuple[float, float]] = []   # (sim stamp [s], vz [m/s])
+    ros.node.create_subscription(
+        Altitude, topics.ALTITUDE,
+        lambda m: alts.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, m.altitude_m)),
+        topics.STREAM_QOS)
+    ros.node.create_subscription(
+        Vector3Stamped, topics.WIND,
+        lambda m: wind.append((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, m.vector.z)),
+        topics.LATCHED_QOS)
+    client = ros.node.create_client(TriggerGust, topics.TRIGGER_GUST)
+    ros.spin_until(lambda: client.service_is_ready() and len(alts) > 100
+                   and all(abs(z - 2.0) < 0.02 for _, z in alts[-250:]), 40.0, "a hover at 2 m")
+    fut = client.call_async(TriggerGust.Request(speed_m_s=6.5, duration_s=1.0, shape="constant"))
+    ros.spin_until(fut.done, 5.0, "the trigger_gust reply")
+    reply = fut.result()
+    assert reply.accepted, reply.message
+    start, end = reply.start_time_s, reply.end_time_s
+    ros.spin_until(lambda: alts[-1][0] > end + 6.0, 20.0, "6 s after the gust")
+
+    blowing = [v for t, v in wind if start + 0.05 < t < end - 0.05]
+    assert blowing and all(v == 6.5 for v in blowing)
+    assert all(v == 0.0 for t, v in wind if t > end + 0.05)
+    t = np.array([a[0] for a in alts])
+    z = np.array([a[1] for a in alts])
+    keep = t >= start - 1.0
+    m = disturbance_metrics(t[keep], z[keep], setpoint=2.0, disturbance_start_s=start,
+                            disturbance_end_s=end, band_m=0.04)
+    print(f"\ngust 6.5 m/s for 1 s on a 2 m hover: peak {m.peak_deviation_signed_m:+.3f} m "
+          f"{m.peak_time_after_start_s:.2f} s after the start, back in the 2 % band "
+          f"{m.recovery_time_s:.2f} s after the end")
+    assert m.peak_deviation_signed_m > 0.1  # pushed up while it blows
+    assert math.isfinite(m.recovery_time_s) and m.recovery_time_s < 5.0

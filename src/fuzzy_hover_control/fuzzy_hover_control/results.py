@@ -37,6 +37,14 @@ RUNS = {
 }
 
 PAPER_FOR = {"fuzzy_pd": "fuzzy_pd", "pd (loop shaping)": "pd"}
+TUNED = "fuzzy_pd (tuned)"
+
+
+def tuned_gains(config: Path) -> dict:
+    """The fuzzy_pd section of config/fuzzy_pd_tuned.yaml (hover_tune's output)."""
+    import yaml
+    data = yaml.safe_load((config / "fuzzy_pd_tuned.yaml").read_text())
+    return data["/**/controller_node"]["ros__parameters"]["fuzzy_pd"]
 
 
 def generate(root: Path, docs: Path) -> str:
@@ -52,12 +60,13 @@ def generate(root: Path, docs: Path) -> str:
     for name in SCENARIOS:
         sc = load_scenario(name, config / "scenarios")
         traces, metrics = {}, {}
-        for label, (kind, overrides) in RUNS.items():
+        runs = {**RUNS, TUNED: ("fuzzy_pd", tuned_gains(config))}
+        for label, (kind, overrides) in runs.items():
             values = {**gains.get(kind, {}), **overrides}
             traces[label] = fly(sc, make_controller(kind, values, quad), quad)
             metrics[label] = evaluate(traces[label], sc)
-        png = plot_mission({k: traces[k] for k in ("fuzzy_pd", "pd (loop shaping)", "pid")}, sc,
-                           docs / f"{name}.png")
+        png = plot_mission({k: traces[k] for k in ("fuzzy_pd", TUNED, "pd (loop shaping)", "pid")},
+                           sc, docs / f"{name}.png")
         parts.append(f"**{name}**: {sc.description}\n\n{table(sc, metrics, quad=quad, markdown=True, paper_for=PAPER_FOR)}"
                      f"\n\n![{name}]({png.relative_to(root).as_posix()})")
     lin = plot_linear_analysis(docs / "linear_analysis.png", quad)
