@@ -6,12 +6,18 @@ the state is saved to a JSON checkpoint after every generation, and
 ``--resume`` continues from it. The result is a ROS params file for
 controller_node (pass it as a second --params-file after config/hover.yaml).
 
+``--polish --start-from YAML`` refines a tuned set locally instead (a
+deterministic batched compass search in the tuning space; cost = the worst
+scenario's settling / bound plus heavy penalties for overshoot > 1 % and gust
+deviation > 0.5 m; one line per iteration; Ctrl-C keeps the best so far).
+
 ``--robustness`` runs the Monte-Carlo sweep (core/robustness.py) instead.
 
 Examples::
 
     hover_tune --scenario hover_8m_gust --scenario step_1m --out config/fuzzy_pd_tuned.yaml
     hover_tune --resume --out config/fuzzy_pd_tuned.yaml          # after Ctrl-C
+    hover_tune --polish --start-from config/fuzzy_pd_tuned.yaml --out runs/polished.yaml
     hover_tune --robustness --draws 1000 --seed 1
 """
 
@@ -63,6 +69,16 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="put this tuned YAML's sets into the initial population")
     ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
     ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
+    pol = ap.add_argument_group("local refinement (--polish)")
+    pol.add_argument("--polish", action="store_true",
+                     help="refine --start-from locally (compass search, worst-scenario cost)")
+    pol.add_argument("--polish-iterations", type=int, default=tuning.PolishSettings.iterations,
+                     help="batches at most (default: %(default)s)")
+    pol.add_argument("--polish-step", type=float, default=tuning.PolishSettings.step,
+                     help="initial step as a fraction of each bound (default: %(default)s)")
+    pol.add_argument("--polish-overshoot", type=float,
+                     default=tuning.PolishWeights.overshoot_pct,
+                     help="overshoot limit of the polish cost [%%] (default: %(default)s)")
     rob = ap.add_argument_group("robustness (Monte-Carlo)")
     rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
     rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
@@ -74,6 +90,10 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     args = ap.parse_args(argv)
     if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0:
         ap.error("--popsize must be >= 1, --generations and --robust-draws >= 0")
+    if args.polish and args.start_from is None:
+        ap.error("--polish needs --start-from")
+    if args.polish_iterations < 0 or not args.polish_step > 0:
+        ap.error("--polish-iterations must be >= 0 and --polish-step > 0")
     return args
 
 
@@ -113,6 +133,47 @@ def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
     return 0
 
 
+def run_polish(args, scenarios, names, quad, argv) -> int:
+    """--polish: local refinement of --start-from, written to --out."""
+    x0 = tuning.vector_from_params(tuning.load_tuned(args.start_from))
+    settings = tuning.PolishSettings(step=args.polish_step, iterations=args.polish_iterations)
+    say(f"polishing {args.start_from} on {', '.join(names)}: compass search, step "
+        f"{settings.step:g} of each bound, at most {settings.iterations} iterations")
+    state: dict = {}
+    interrupted = False
+    t0 = time.perf_counter()
+    try:
+        tuning.polish(x0, scenarios, settings, quad, log=say, state=state,
+                      weights=tuning.PolishWeights(overshoot_pct=args.polish_overshoot))
+    except KeyboardInterrupt:
+        interrupted = True
+        say(f"interrupted at iteration {state.get('iteration', 0)}: keeping the best so far")
+    if "x" not in state:
+        return EXIT_INTERRUPTED
+    params = tuning.params_from_vector(state["x"])
+    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
+                                                            else sys.argv[1:]))
+    lines = _metrics_lines(params, scenarios, quad)
+    comments = [
+        "Fuzzy PD sets tuned on the nonlinear plant (headless loop, QuadSim at 2 ms); see",
+        "docs/tuning.md. Use as a second params file:",
+        "  controller_node --ros-args --params-file config/hover.yaml "
+        f"--params-file {args.out}",
+        f"Produced by: {cmd}",
+        f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
+        f"iteration {state['iteration']}/{settings.iterations}, {state['nfev']} sets flown"
+        f"{', interrupted' if interrupted else ''})",
+        "Verified with headless.fly (2 % band; bound = time-optimal climb under the rotor limits):",
+        *[f"  {ln}" for ln in lines],
+    ]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(tuning.yaml_text(params, comments))
+    for ln in lines:
+        say(ln)
+    say(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")
+    return EXIT_INTERRUPTED if interrupted else 0
+
+
 def _interrupt(signum, frame) -> None:
     raise KeyboardInterrupt
 
@@ -144,6 +205,9 @@ def main(argv: Optional[list[str]] = None) -> int:
         print(robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned,
                                 quad=quad, markdown=args.markdown, log=say))
         return 0
+
+    if args.polish:
+        return run_polish(args, scenarios, names, quad, argv)
 
     checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
     x0 = None

@@ -50,15 +50,9 @@ def test_tuned_meets_targets(tuned, name):
     assert m.step.overshoot_pct <= 1.0
     if m.gust is not None:
         assert m.gust.peak_deviation_m <= 0.5 * default.gust.peak_deviation_m
-    if name == "hover_8m_gust":
-        assert ratio <= 1.1
-    else:
-        # Met by the committed five-set preset: 1.175 x the bound (the three-set
-        # joint tuning reached 1.14 on 1 m only with 1.33 on 8 m); regression floor:
-        assert ratio <= 1.2
-        if ratio > 1.1:
-            pytest.xfail(f"step_1m settles in {ratio:.3f} x the bound (stretch target 1.1)")
-        assert ratio <= 1.1
+    # Both met by the committed preset (DE generation 27, then --polish): the
+    # target is 1.1 x the time-optimal bound on each scenario.
+    assert ratio <= 1.1
 
 
 def test_space_gives_valid_five_set_parts_and_round_trips():
@@ -117,3 +111,20 @@ def test_resume_equals_uninterrupted(tmp_path):
     assert resumed.best_params == whole.best_params
     assert resumed.best_cost == whole.best_cost
     assert math.isfinite(whole.best_cost)
+
+
+def test_tiny_polish_is_deterministic_and_keeps_the_bounds(tmp_path):
+    out = tmp_path / "polished.yaml"
+    argv = ["--polish", "--start-from", str(TUNED), "--scenario", "step_1m",
+            "--duration", "2.0", "--polish-iterations", "2", "--out", str(out)]
+    assert tune.main(argv) == 0
+    first = out.read_text()
+    assert tune.main(argv) == 0
+    assert out.read_text() == first
+    assert "--polish" in first                 # the producing command is recorded
+    x = tuning.vector_from_params(tuning.load_tuned(out))
+    assert all(lo - 1e-9 <= v <= hi + 1e-9 for v, (lo, hi) in zip(x, tuning.BOUNDS))
+    sc = Scenario(name="short", duration_s=2.0, setpoint_m=1.0, gust=None)
+    start, _ = tuning.polish_costs([tuning.load_tuned(TUNED)], [sc])
+    end, _ = tuning.polish_costs([tuning.load_tuned(out)], [sc])
+    assert end[0] <= start[0]                  # never worse than the start point
