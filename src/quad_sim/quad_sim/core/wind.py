@@ -79,27 +79,12 @@ def _inside(t_s: float, start_s: float, end_s: float) -> bool:
 
 
 @dataclasses.dataclass(frozen=True)
-class ConstantGust:
-    """A vertical step gust: ``speed_m_s`` for ``start_s <= t < start_s + duration_s``.
+class _WindowGust:
+    """What every gust with a speed and a half-open window [start, start + duration) shares."""
 
-    Parameters
-    ----------
-    start_s : float
-        Start time [s], simulation time.
-    duration_s : float
-        Length of the window [s], > 0.
-    speed_m_s : float
-        Vertical wind speed [m/s], ENU: positive blows upward.
-
-    The window is half-open; the wind is exactly 0 outside it. The integral
-    of the vertical speed over time is ``speed_m_s * duration_s`` [m].
-    """
-
-    start_s: float
-    duration_s: float
-    speed_m_s: float
-
-    shape = "constant"
+    start_s: float     # start time [s], simulation time
+    duration_s: float  # length of the window [s], > 0
+    speed_m_s: float   # vertical wind speed [m/s], ENU: positive blows upward
 
     def __post_init__(self) -> None:
         _check_window(self.start_s, self.duration_s)
@@ -115,6 +100,26 @@ class ConstantGust:
         """Largest absolute vertical speed of the profile [m/s]."""
         return abs(self.speed_m_s)
 
+
+@dataclasses.dataclass(frozen=True)
+class ConstantGust(_WindowGust):
+    """A vertical step gust: ``speed_m_s`` for ``start_s <= t < start_s + duration_s``.
+
+    Parameters
+    ----------
+    start_s : float
+        Start time [s], simulation time.
+    duration_s : float
+        Length of the window [s], > 0.
+    speed_m_s : float
+        Vertical wind speed [m/s], ENU: positive blows upward.
+
+    The window is half-open; the wind is exactly 0 outside it. The integral
+    of the vertical speed over time is ``speed_m_s * duration_s`` [m].
+    """
+
+    shape = "constant"
+
     def velocity_at(self, t_s: float) -> Vec3:
         """ENU wind velocity (vx, vy, vz) [m/s] at simulation time ``t_s`` [s]."""
         if _inside(t_s, self.start_s, self.end_s):
@@ -123,7 +128,7 @@ class ConstantGust:
 
 
 @dataclasses.dataclass(frozen=True)
-class OneMinusCosineGust:
+class OneMinusCosineGust(_WindowGust):
     """The standard discrete gust ``v = (V/2) (1 - cos(2 pi (t - t0) / T))``.
 
     Parameters
@@ -141,25 +146,7 @@ class OneMinusCosineGust:
     ``t0 <= t < t0 + T``; 0 outside.
     """
 
-    start_s: float
-    duration_s: float
-    speed_m_s: float
-
     shape = "one_minus_cosine"
-
-    def __post_init__(self) -> None:
-        _check_window(self.start_s, self.duration_s)
-        _check_finite("speed_m_s", self.speed_m_s)
-
-    @property
-    def end_s(self) -> float:
-        """End of the (half-open) window [s]."""
-        return self.start_s + self.duration_s
-
-    @property
-    def peak_m_s(self) -> float:
-        """Largest absolute vertical speed of the profile [m/s]."""
-        return abs(self.speed_m_s)
 
     def velocity_at(self, t_s: float) -> Vec3:
         """ENU wind velocity (vx, vy, vz) [m/s] at simulation time ``t_s`` [s]."""
