@@ -46,7 +46,7 @@ def parameters_markdown() -> str:
         for cls, prefix in groups:
             for name, (field, meta) in spec.specs(cls).items():
                 full = f"{prefix}.{name}" if prefix else name
-                rng = meta.range_text().replace("|", "\\|")
+                rng = meta.range_text(spec.default_of(field)).replace("|", "\\|")
                 unit = meta.unit if meta.unit not in ("", "-") else ""
                 out.append(f"| `{full}` | {_default_text(spec.default_of(field))} | {unit} | {rng} | "
                            f"{meta.doc.replace('|', '/')} |")

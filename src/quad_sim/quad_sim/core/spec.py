@@ -38,9 +38,14 @@ class ParamMeta:
     high: Optional[float] = None  # inclusive upper bound
     choices: Optional[Sequence[Any]] = None  # allowed values (strings, ...)
 
-    def range_text(self) -> str:
+    def range_text(self, default: Any = None) -> str:
+        """The allowed values in words; ``default`` tells booleans and strings apart."""
         if self.choices is not None:
             return "one of " + ", ".join(repr(c) for c in self.choices)
+        if isinstance(default, bool):
+            return "true or false"
+        if isinstance(default, str):
+            return "any text"
         lo = "-inf" if self.low is None else f"{self.low:g}"
         hi = "+inf" if self.high is None else f"{self.high:g}"
         return f"[{lo}, {hi}]" + (f" {self.unit}" if self.unit not in ("", "-") else "")

@@ -33,7 +33,7 @@ class ConfigError(Exception):
 
 def _descriptor(name: str, meta: spec.ParamMeta, default: Any, read_only: bool) -> ParameterDescriptor:
     unit = f" [{meta.unit}]" if meta.unit not in ("", "-") else ""
-    d = ParameterDescriptor(name=name, description=f"{meta.doc}{unit}; range {meta.range_text()}",
+    d = ParameterDescriptor(name=name, description=f"{meta.doc}{unit}; range {meta.range_text(default)}",
                             read_only=read_only, dynamic_typing=True)
     if isinstance(default, float) and meta.low is not None and meta.high is not None:
         d.floating_point_range = [FloatingPointRange(from_value=float(meta.low),
