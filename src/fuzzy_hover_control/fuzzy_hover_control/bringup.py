@@ -42,6 +42,7 @@ from fuzzy_hover_control.core.report import table
 from fuzzy_hover_control.core.scenario import Scenario, load_scenario
 from quad_sim.core import spec
 from quad_sim.core.params import QuadParams
+from quad_sim.ros import topics
 from quad_sim.ros.runner import install_stop_handlers
 
 EXIT_CHILD_FAILED = 3
@@ -81,7 +82,8 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--vehicles", type=int, default=1,
                     help="fly N vehicles, each in its own namespace quad1..quadN")
     ap.add_argument("--record", nargs="?", const="", metavar="MCAP",
-                    help="record every topic to an MCAP file (default: <out>/run.mcap)")
+                    help="record every topic to an MCAP file (default: <out>/run-<controller>.mcap; "
+                         "with --controller all, one file per controller)")
     ap.add_argument("--plot", action="store_true", help="write the Figure 8 style PNG")
     ap.add_argument("--headless", action="store_true", help="fly on the cores in this process, no DDS")
     ap.add_argument("--params-file", type=Path, help="parameter YAML (default: config/hover.yaml)")
@@ -186,6 +188,8 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     mcap = None
     if args.record is not None:
         mcap = Path(args.record) if args.record else out_dir / f"run-{kind}.mcap"
+        if args.record and args.controller == "all":
+            mcap = mcap.with_name(f"{mcap.stem}-{kind}{mcap.suffix}")
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)  # Ctrl-C: KeyboardInterrupt, our cleanup
     monitor = RunMonitor(namespaces)
     executor = SingleThreadedExecutor()
@@ -230,8 +234,8 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                     raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
                 cmd = [exe, "--ros-args", "--params-file", str(params_file),
                        "--params-file", str(overrides)]
-                if ns:
-                    cmd += ["-r", f"__ns:=/{ns}"]
+                if ns:  # each vehicle its own topics, and its own sim clock
+                    cmd += ["-r", f"__ns:=/{ns}", "-r", f"{topics.CLOCK}:=/{ns}{topics.CLOCK}"]
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
             if node == "controller_node":
                 _wait_for_readers(executor, monitor, group, readers)

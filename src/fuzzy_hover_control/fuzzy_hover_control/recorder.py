@@ -34,7 +34,7 @@ VEHICLE_TOPICS = (
     (topics.ODOM, Odometry, topics.RECORD_QOS),
     (topics.MOTOR_SPEEDS, MotorSpeeds, topics.RECORD_QOS),
     (topics.CONTROLLER_STATE, ControllerState, topics.RECORD_QOS),
-    (topics.WIND, Vector3Stamped, topics.LATCHED_QOS),
+    (topics.WIND, Vector3Stamped, topics.RECORD_QOS),  # depth 2000 reader: no sample lost
     (topics.ALTITUDE_SETPOINT, Float64, topics.LATCHED_QOS),
 )
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
@@ -115,8 +115,9 @@ class Recorder(Node):
         for ns in namespaces:
             for name, msg_type, qos in VEHICLE_TOPICS:
                 self._record(f"/{ns}/{name}" if ns else f"/{name}", msg_type, qos)
-        if record_clock:
-            self._record(topics.CLOCK, Clock, topics.CLOCK_QOS)
+        if record_clock:  # each vehicle's sim publishes its own clock (see bringup)
+            for ns in namespaces:
+                self._record(f"/{ns}{topics.CLOCK}" if ns else topics.CLOCK, Clock, topics.CLOCK_QOS)
         self.get_logger().info(f"recording {len(self.counts)} topics to {mcap_path}")
 
     def _record(self, topic: str, msg_type, qos) -> None:
@@ -176,6 +177,9 @@ class RunMonitor(Node):
             base = f"/{ns}/" if ns else "/"
             self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
                                      lambda m, ns=ns: self._on_state(ns, m), topics.RECORD_QOS)
+            self.create_subscription(Vector3Stamped, base + topics.WIND,
+                                     lambda m, ns=ns: self.wind[ns].append(wind_sample(m)),
+                                     topics.RECORD_QOS)
 
     def _on_state(self, ns: str, m: ControllerState) -> None:
         t = stamp_to_ns(m.header.stamp) * 1e-9

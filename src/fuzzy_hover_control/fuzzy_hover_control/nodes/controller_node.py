@@ -36,7 +36,7 @@ class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__("controller_node")
         groups = {"quad": (QuadParams, ""), "settings": (ControllerSettings, ""), **GAIN_GROUPS}
-        self.params = SpecParameters(self, groups, on_change=lambda *_: self._build())
+        self.params = SpecParameters(self, groups, on_change=self._on_params)
         self._build()
         self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
@@ -55,12 +55,20 @@ class ControllerNode(Node):
         self._watchdog = self.create_timer(1.0 / self._watchdog_rate_hz, self._on_watchdog,
                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def _build(self) -> None:
-        """(Re)build the controller from the parameters; mode, setpoint and the
-        freshness clock carry over (AltitudeSupervisor.reconfigure)."""
+    def _on_params(self, group: str, _value) -> None:
+        """A new controller (history reset) only if its own parameters changed."""
+        active = self.sup.settings.controller
+        new_kind = self.params.values["settings"].controller != active
+        self._build(keep_controller=not (group in ("quad", active) or new_kind))
+
+    def _build(self, keep_controller: bool = False) -> None:
+        """(Re)build from the parameters; mode, setpoint and the freshness clock
+        carry over (AltitudeSupervisor.reconfigure), and with ``keep_controller``
+        the running controller (its integrator and rate estimate) too."""
         v = self.params.values
         settings: ControllerSettings = v["settings"]
-        controller = make_controller(settings.controller, v[settings.controller], v["quad"])
+        controller = (self.sup.controller if keep_controller else
+                      make_controller(settings.controller, v[settings.controller], v["quad"]))
         if getattr(self, "sup", None) is None:
             self.sup = AltitudeSupervisor(controller, settings, v["quad"])
         else:

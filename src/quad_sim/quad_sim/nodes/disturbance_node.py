@@ -11,11 +11,8 @@ disturbance node never leaves a gust blowing.
 
 from __future__ import annotations
 
-import signal
-import threading
 
 import rclpy.logging
-import rclpy.signals
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.clock import Clock as _RclpyClock, ClockType
 from rclpy.duration import Duration
@@ -39,7 +36,8 @@ class DisturbanceNode(Node):
         super().__init__("disturbance_node")
         self.params = SpecParameters(
             self, {"limits": (GustLimits, ""), "settings": (DisturbanceSettings, "")},
-            read_only=("publish_on_clock",), on_change=self._on_params,
+            read_only=("publish_on_clock", "publish_rate_hz", "schedule_enabled", "schedule_start_s"),
+            on_change=self._on_params,
             extra_known=spec.specs(QuadParams))  # the shared vehicle section of the YAML
         self.settings: DisturbanceSettings = self.params.values["settings"]
         self.field = WindField(self.params.values["limits"])
@@ -59,7 +57,6 @@ class DisturbanceNode(Node):
             self._schedule(make_gust(s.default_gust_speed_m_s, s.default_gust_duration_s,
                                      s.default_gust_shape, start_delay_s=s.schedule_start_s,
                                      now_s=0.0, limits=self.field.limits))
-        _interrupt_instead_of_shutdown()
         self.get_logger().info(
             f"ready: wind at {'every /clock tick' if self.settings.publish_on_clock else str(self.settings.publish_rate_hz) + ' Hz'}, "
             f"gusts up to {self.field.limits.max_gust_speed_m_s:g} m/s for up to "
@@ -155,22 +152,6 @@ class DisturbanceNode(Node):
             self._publish_now()
             self._pub.wait_for_all_acked(Duration(seconds=0.5))
         rclpy.logging.get_logger(self.get_name()).info("stopped; wind set to zero")
-
-
-def _interrupt_instead_of_shutdown() -> None:
-    """Let SIGINT/SIGTERM end the spin while the context still works.
-
-    rclpy's own handlers shut the context down inside the signal handler, so
-    :meth:`DisturbanceNode.close` could no longer publish the zero wind. With
-    Python-level handlers the signal raises KeyboardInterrupt in the spinning
-    main thread at its next wake-up (the publish timer or /clock); the runner
-    then calls ``close()`` with the context intact.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        return  # built inside a test thread: leave the process's handlers alone
-    rclpy.signals.uninstall_signal_handlers()
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
 
 
 main = main_for(DisturbanceNode, "disturbance_node")

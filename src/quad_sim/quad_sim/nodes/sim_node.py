@@ -50,6 +50,9 @@ from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
+# Read once at start-up: a runtime change is refused rather than ignored.
+_READ_ONLY = ("time_mode", "rate_hz", "clock_decimation", "start_on_first_command", "initial_x_m",
+              "initial_y_m", "initial_z_m", "initial_yaw_rad")
 _WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
 _RESEND_S = 0.1  # lockstep: send the waiting sample again this often [s]
 _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input [m/s]
@@ -59,7 +62,7 @@ class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("sim_node")
         self.params = SpecParameters(self, {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
-                                     read_only=("time_mode", "rate_hz"), on_change=self._on_params)
+                                     read_only=_READ_ONLY, on_change=self._on_params)
         self.settings: SimSettings = self.params.values["sim"]
         self.exit_status = 0
         self._build_sim(self.params.values["quad"])

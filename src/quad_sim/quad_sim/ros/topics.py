@@ -32,7 +32,7 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
-# /clock in lockstep mode.
+# /clock, published by sim_node in both time modes (sim time).
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
@@ -44,7 +44,7 @@ MOTOR_SPEEDS = "motor_speeds"            # hover_msgs/MotorSpeeds (command)
 WIND = "wind"                            # geometry_msgs/Vector3Stamped, world ENU [m/s]
 ALTITUDE_SETPOINT = "altitude_setpoint"  # std_msgs/Float64 [m]
 CONTROLLER_STATE = "controller_state"    # hover_msgs/ControllerState
-CLOCK = "/clock"                         # rosgraph_msgs/Clock (lockstep only)
+CLOCK = "/clock"                         # rosgraph_msgs/Clock; remapped per vehicle by the bringup
 
 TRIGGER_GUST = "trigger_gust"                  # hover_msgs/srv/TriggerGust
 TRIGGER_DEFAULT_GUST = "trigger_default_gust"  # std_srvs/srv/Trigger
