@@ -40,3 +40,34 @@ def test_interfaces_are_generated_with_their_definitions():
         assert (share / name).is_file(), name
     from hover_msgs.msg import MotorSpeeds
     assert MotorSpeeds.get_fields_and_field_types()["rotor_speeds_rad_s"] == "double[4]"
+
+
+def _bootstrap():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("bootstrap", ROOT / "tools" / "bootstrap.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_env_sh_is_not_mistaken_for_a_stock_install(monkeypatch):
+    """`source env.sh` sets ROS_DISTRO=jazzy for the wheels: make must keep .venv."""
+    b = _bootstrap()
+    monkeypatch.setenv("ROS_DISTRO", "jazzy")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", f"{ROOT / 'install' / 'quad_sim'}:{ROOT / '.venv'}")
+    assert b.stock_mode() is False
+    monkeypatch.setenv("AMENT_PREFIX_PATH", f"{ROOT / 'install' / 'quad_sim'}:/opt/ros/jazzy")
+    assert b.stock_mode() is True
+    monkeypatch.delenv("ROS_DISTRO")
+    assert b.stock_mode() is False
+
+
+def test_requirement_markers_follow_the_interpreter():
+    b = _bootstrap()
+    wanted = b.wanted_requirements(stock=False)
+    numpy = [r for r in wanted if r.startswith("numpy==")]
+    assert len(numpy) == 1  # exactly one pin applies to this Python
+    assert all(";" not in r for r in wanted)
+    stock = b.wanted_requirements(stock=True)
+    assert not any(r.startswith(("ros-", "colcon-", "cmake==")) for r in stock)
+    assert any(r.startswith("scipy==") for r in stock)
