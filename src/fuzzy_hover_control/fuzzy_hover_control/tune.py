@@ -153,25 +153,11 @@ def run_polish(args, scenarios, names, quad, argv) -> int:
     params = tuning.params_from_vector(state["x"])
     cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
                                                             else sys.argv[1:]))
-    lines = _metrics_lines(params, scenarios, quad)
-    comments = [
-        "Fuzzy PD sets tuned on the nonlinear plant (headless loop, QuadSim at 2 ms); see",
-        "docs/tuning.md. Use as a second params file:",
-        "  controller_node --ros-args --params-file config/hover.yaml "
-        f"--params-file {args.out}",
-        f"Produced by: {cmd}",
-        f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
-        f"iteration {state['iteration']}/{settings.iterations}, {state['nfev']} sets flown"
-        f"{', interrupted' if interrupted else ''})",
-        "Verified with headless.fly (2 % band; bound = time-optimal climb under the rotor limits):",
-        *[f"  {ln}" for ln in lines],
-    ]
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(tuning.yaml_text(params, comments))
-    for ln in lines:
-        say(ln)
-    say(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")
-    return EXIT_INTERRUPTED if interrupted else 0
+    how = (f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
+           f"iteration {state['iteration']}/{settings.iterations}, {state['nfev']} sets flown"
+           f"{', interrupted' if interrupted else ''})")
+    return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
+                         "(headless loop, QuadSim at 2 ms); see", cmd, how, t0, interrupted)
 
 
 def _interrupt(signum, frame) -> None:
@@ -230,15 +216,22 @@ def main(argv: Optional[list[str]] = None) -> int:
     params = tuner.best_params
     cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
                                                             else sys.argv[1:]))
+    how = (f"  (cost {tuner.best_cost:.4f} after generation {tuner.generation}/"
+           f"{settings.generations}{', interrupted' if interrupted else ''})")
+    return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
+                         "(headless loop, QuadSim at 2 ms) by differential evolution; see",
+                         cmd.replace(" --resume", ""), how, t0, interrupted)
+
+
+def _write_preset(args, params, scenarios, quad, what: str, cmd: str, how: str, t0: float,
+                  interrupted: bool) -> int:
+    """Write the preset YAML with a header that says how it was made and what it does."""
     lines = _metrics_lines(params, scenarios, quad)
     comments = [
-        "Fuzzy PD sets tuned on the nonlinear plant (headless loop, QuadSim at 2 ms) by",
-        "differential evolution; see docs/tuning.md. Use as a second params file:",
+        what, "docs/tuning.md. Use as a second params file:",
         "  controller_node --ros-args --params-file config/hover.yaml "
         f"--params-file {args.out}",
-        f"Produced by: {cmd.replace(' --resume', '')}",
-        f"  (cost {tuner.best_cost:.4f} after generation {tuner.generation}/"
-        f"{settings.generations}{', interrupted' if interrupted else ''})",
+        f"Produced by: {cmd}", how,
         "Verified with headless.fly (2 % band; bound = time-optimal climb under the rotor limits):",
         *[f"  {ln}" for ln in lines],
     ]
