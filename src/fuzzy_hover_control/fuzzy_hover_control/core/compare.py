@@ -21,6 +21,7 @@ from .headless import evaluate as evaluate_run
 from .headless import fly
 from .mamdani import benchmark
 from .metrics import StepMetrics
+from .report import PAPER_RESULTS
 from .scenario import Scenario
 
 __all__ = ["CASES", "PAPER", "DT_S", "SETPOINTS_M", "Row", "step_scenario", "evaluate", "table",
@@ -37,9 +38,18 @@ CASES = (
     ("pd loop_shaping", "pd", {"preset": "loop_shaping"}),
     ("pid", "pid", {}),
 )
-#: Paper section 5: (setpoint, controller) -> (rise s, settling s, overshoot %)
-PAPER = {(1.0, "fuzzy_pd"): (1.15, 1.94, 0.0), (8.0, "fuzzy_pd"): (4.02, 8.975, 0.0),
-         (8.0, "pd loop_shaping"): (5.804, 13.9, float("nan"))}
+
+
+def _paper_row(scenario: str, kind: str) -> tuple[float, float, float]:
+    r = PAPER_RESULTS[(scenario, kind)]
+    return r["rise_time_s"], r["settling_time_s"], r.get("overshoot_pct", math.nan)
+
+
+#: Paper section 5, (setpoint, label) -> (rise s, settling s, overshoot %), from
+#: the one definition in :data:`.report.PAPER_RESULTS`.
+PAPER = {(1.0, "fuzzy_pd"): _paper_row("step_1m", "fuzzy_pd"),
+         (8.0, "fuzzy_pd"): _paper_row("hover_8m_gust", "fuzzy_pd"),
+         (8.0, "pd loop_shaping"): _paper_row("hover_8m_gust", "pd")}
 
 
 def step_scenario(setpoint_m: float, duration_s: float = 30.0) -> Scenario:
