@@ -11,10 +11,8 @@ endpoints, received messages) with timeouts, never fixed sleeps.
 from __future__ import annotations
 
 import os
-import random
 import shutil
 import signal
-import socket
 import subprocess
 import time
 from pathlib import Path
@@ -22,22 +20,10 @@ from typing import Callable, Optional
 
 import pytest
 
+from quad_sim.ros.domains import domain_env, reserve_domain
+
 ROOT = Path(__file__).resolve().parent
 CONFIG = ROOT / "config"
-_LOCK_PORT_BASE = 39000  # a port per domain id, held while the domain is in use
-
-
-def _reserve_domain() -> tuple[int, socket.socket]:
-    ids = list(range(1, 101))
-    random.shuffle(ids)
-    for domain in ids:
-        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-        try:
-            s.bind(("127.0.0.1", _LOCK_PORT_BASE + domain))
-            return domain, s
-        except OSError:
-            s.close()
-    raise RuntimeError("no free ROS domain id in 1..100")
 
 
 class NodeProcess:
@@ -92,11 +78,7 @@ class RosHarness:
 
         self.domain_id = domain_id
         self.tmp_path = tmp_path
-        self.env = dict(os.environ)
-        self.env["ROS_DOMAIN_ID"] = str(domain_id)
-        self.env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        self.env["PYTHONUNBUFFERED"] = "1"
-        self.env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+        self.env = domain_env(domain_id)
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node(f"test_client_{os.getpid()}", context=self.context)
@@ -146,7 +128,7 @@ class RosHarness:
 @pytest.fixture
 def ros(tmp_path: Path):
     """A :class:`RosHarness` in a domain of the test's own."""
-    domain, lock = _reserve_domain()
+    domain, lock = reserve_domain()
     harness = RosHarness(domain, tmp_path)
     try:
         yield harness

@@ -8,23 +8,22 @@ from __future__ import annotations
 
 import os
 import platform
-import random
 import re
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 from typing import Optional
 
+from quad_sim.ros.domains import domain_env, reserve_domain
+
 ROOT = Path(__file__).resolve().parent.parent
 BENCH = ROOT / "bench"
 CONFIG = ROOT / "config"
 HOVER_YAML = CONFIG / "hover.yaml"
 PEERS = BENCH / ".peers"
-_LOCK_PORT_BASE = 39000  # the same lock ports as conftest.py: tests and benchmarks never share a domain
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 
@@ -60,29 +59,13 @@ def machine() -> dict:
 
 # ------------------------------------------------------------------ domains
 class Domain:
-    """A ROS_DOMAIN_ID held with a socket lock (conftest.py's scheme) while in use."""
+    """A ROS_DOMAIN_ID held while in use (quad_sim.ros.domains, the tests' scheme too)."""
 
     def __init__(self) -> None:
-        ids = list(range(1, 101))
-        random.shuffle(ids)
-        for d in ids:
-            s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-            try:
-                s.bind(("127.0.0.1", _LOCK_PORT_BASE + d))
-            except OSError:
-                s.close()
-                continue
-            self.id, self._sock = d, s
-            return
-        raise RuntimeError("no free ROS domain id in 1..100")
+        self.id, self._sock = reserve_domain()
 
     def env(self) -> dict:
-        env = dict(os.environ)
-        env["ROS_DOMAIN_ID"] = str(self.id)
-        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        env["PYTHONUNBUFFERED"] = "1"
-        env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
-        return env
+        return domain_env(self.id)
 
     def close(self) -> None:
         self._sock.close()
