@@ -66,7 +66,16 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="add the robustness term: fly this many fixed Monte-Carlo draws of "
                          "the gust scenario per candidate (default: %(default)s = off)")
     ap.add_argument("--start-from", type=Path,
-                    help="put this tuned YAML's sets into the initial population")
+                    help="put this tuned YAML's sets into the initial population (its "
+                         "structure -- observer, feed-forward, rate filter -- is the base)")
+    st = ap.add_argument_group("structure every candidate flies with (beyond the paper; "
+                               "default: --start-from's, else the paper's)")
+    st.add_argument("--observer-bandwidth", type=float, metavar="RAD_S",
+                    help="observer_bandwidth_rad_s (0 = the paper's differentiated rate)")
+    st.add_argument("--disturbance-feedforward", choices=("true", "false"),
+                    help="disturbance_feedforward (needs an observer)")
+    st.add_argument("--authority-scheduling", choices=("true", "false"),
+                    help="authority_scheduling (needs an observer)")
     ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
     ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
     pol = ap.add_argument_group("local refinement (--polish)")
@@ -79,6 +88,9 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     pol.add_argument("--polish-overshoot", type=float,
                      default=tuning.PolishWeights.overshoot_pct,
                      help="overshoot limit of the polish cost [%%] (default: %(default)s)")
+    pol.add_argument("--polish-robust-draws", type=int, default=0,
+                     help="add the robustness term over this many fixed Monte-Carlo draws "
+                          "(default: %(default)s = off)")
     rob = ap.add_argument_group("robustness (Monte-Carlo)")
     rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
     rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
@@ -88,8 +100,10 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
                          "print the table and write docs/tuning_<scenario>.png")
     args = ap.parse_args(argv)
-    if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0:
-        ap.error("--popsize must be >= 1, --generations and --robust-draws >= 0")
+    if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0 \
+            or args.polish_robust_draws < 0:
+        ap.error("--popsize must be >= 1, --generations, --robust-draws and "
+                 "--polish-robust-draws >= 0")
     if args.polish and args.start_from is None:
         ap.error("--polish needs --start-from")
     if args.polish_iterations < 0 or not args.polish_step > 0:
@@ -133,24 +147,52 @@ def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
     return 0
 
 
-def run_polish(args, scenarios, names, quad, argv) -> int:
+def base_structure(args):
+    """FuzzyPDParams whose non-set fields every candidate flies with: those of
+    --start-from (else the defaults), overridden by the structure options.
+    Raises ValueError (naming the parameter) for an inconsistent structure."""
+    import dataclasses
+
+    from fuzzy_hover_control.core.controllers import FuzzyPDParams
+    base = tuning.load_tuned(args.start_from) if args.start_from is not None else FuzzyPDParams()
+    over = {}
+    if args.observer_bandwidth is not None:
+        over["observer_bandwidth_rad_s"] = args.observer_bandwidth
+    for opt in ("disturbance_feedforward", "authority_scheduling"):
+        if getattr(args, opt) is not None:
+            over[opt] = getattr(args, opt) == "true"
+    return dataclasses.replace(base, **over)
+
+
+def describe(base) -> str:
+    """The structure in words, for the log."""
+    if base.observer_bandwidth_rad_s <= 0.0:
+        return f"the paper's structure (rate filter {base.rate_cutoff_hz:g} Hz, nominal hover)"
+    return (f"observer {base.observer_bandwidth_rad_s:g} rad/s, disturbance feed-forward "
+            f"{'on' if base.disturbance_feedforward else 'off'}, authority scheduling "
+            f"{'on' if base.authority_scheduling else 'off'}")
+
+
+def run_polish(args, scenarios, names, quad, argv, base) -> int:
     """--polish: local refinement of --start-from, written to --out."""
     x0 = tuning.vector_from_params(tuning.load_tuned(args.start_from))
     settings = tuning.PolishSettings(step=args.polish_step, iterations=args.polish_iterations)
     say(f"polishing {args.start_from} on {', '.join(names)}: compass search, step "
-        f"{settings.step:g} of each bound, at most {settings.iterations} iterations")
+        f"{settings.step:g} of each bound, at most {settings.iterations} iterations; "
+        f"{describe(base)}")
     state: dict = {}
     interrupted = False
     t0 = time.perf_counter()
     try:
-        tuning.polish(x0, scenarios, settings, quad, log=say, state=state,
-                      weights=tuning.PolishWeights(overshoot_pct=args.polish_overshoot))
+        tuning.polish(x0, scenarios, settings, quad, log=say, state=state, base=base,
+                      weights=tuning.PolishWeights(overshoot_pct=args.polish_overshoot,
+                                                   robust_draws=args.polish_robust_draws))
     except KeyboardInterrupt:
         interrupted = True
         say(f"interrupted at iteration {state.get('iteration', 0)}: keeping the best so far")
     if "x" not in state:
         return EXIT_INTERRUPTED
-    params = tuning.params_from_vector(state["x"])
+    params = tuning.params_from_vector(state["x"], base)
     cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
                                                             else sys.argv[1:]))
     how = (f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
@@ -192,8 +234,13 @@ def main(argv: Optional[list[str]] = None) -> int:
                                 quad=quad, markdown=args.markdown, log=say))
         return 0
 
+    try:
+        base = base_structure(args)
+    except (OSError, ValueError) as exc:
+        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        return 2
     if args.polish:
-        return run_polish(args, scenarios, names, quad, argv)
+        return run_polish(args, scenarios, names, quad, argv, base)
 
     checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
     x0 = None
@@ -203,9 +250,10 @@ def main(argv: Optional[list[str]] = None) -> int:
                                    generations=args.generations, x0=x0)
     weights = tuning.CostWeights(robust_draws=args.robust_draws)
     tuner = tuning.Tuner(scenarios, settings, quad, weights=weights, checkpoint=checkpoint,
-                         log=say)
+                         log=say, base=base)
     say(f"tuning on {', '.join(names)}: population {tuner.solver.num_population_members}, "
-        f"{settings.generations} generations, seed {settings.seed}; checkpoint {checkpoint}")
+        f"{settings.generations} generations, seed {settings.seed}; {describe(base)}; "
+        f"checkpoint {checkpoint}")
     interrupted = False
     t0 = time.perf_counter()
     try:

@@ -9,7 +9,7 @@ from numpy.testing import assert_allclose
 
 from fuzzy_hover_control.core import batch
 from fuzzy_hover_control.core.controllers import make_controller
-from fuzzy_hover_control.core.headless import fly
+from fuzzy_hover_control.core.headless import SensorDelay, fly
 from fuzzy_hover_control.core.scenario import load_scenario
 from quad_sim.core.params import QuadParams
 
@@ -48,21 +48,6 @@ def test_batch_vehicles_are_independent_and_perturbations_match_scalar(gust):
         assert_allclose(tr.altitude_m[:, i], ref.altitude_m, rtol=0, atol=1e-9)
 
 
-class _Delayed:
-    """Scalar reference of the batch's sensor delay: answer sample k - d."""
-
-    def __init__(self, inner, d):
-        self.inner, self.d = inner, d
-
-    def reset(self):
-        self.inner.reset()
-        self.hist = []
-
-    def update(self, t, z, sp):
-        self.hist.append((t, z))
-        return self.inner.update(*self.hist[max(0, len(self.hist) - 1 - self.d)], sp)
-
-
 def test_batch_delay_and_gust_match_scalar(gust):
     """Delay 3 steps and a gust moved to 13.3 s, 8 m/s (per-vehicle overrides)."""
     short = dataclasses.replace(gust, duration_s=16.0)
@@ -72,7 +57,7 @@ def test_batch_delay_and_gust_match_scalar(gust):
                         perturb=batch.Perturbations(delay_steps=np.array([3]),
                                                     gust_start_s=np.array([13.3]),
                                                     gust_speed_m_s=np.array([8.0])))
-    ref = fly(sc, _Delayed(make_controller("fuzzy_pd"), 3))
+    ref = fly(sc, SensorDelay(make_controller("fuzzy_pd"), 3))
     assert_allclose(tr.altitude_m[:, 0], ref.altitude_m, rtol=0, atol=1e-9)
 
 

@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import pytest
+from numpy.testing import assert_allclose
 
 from fuzzy_hover_control import tune
 from fuzzy_hover_control.core import tuning
@@ -128,3 +129,47 @@ def test_tiny_polish_is_deterministic_and_keeps_the_bounds(tmp_path):
     start, _ = tuning.polish_costs([tuning.load_tuned(TUNED)], [sc])
     end, _ = tuning.polish_costs([tuning.load_tuned(out)], [sc])
     assert end[0] <= start[0]                  # never worse than the start point
+
+
+def test_draw_penalty_is_smooth_in_the_switch_count():
+    assert_allclose(tuning.draw_penalty([0.0, 4.5, 2.0, 0.0, 0.0], [0, 0, 3, 10, 500]),
+                    [0.0, 1.5, 0.3, 1.0, 1.0])
+
+
+def test_polish_cost_with_robust_draws_adds_the_term():
+    import dataclasses
+    g = load_scenario("hover_8m_gust", SCENARIOS).gust
+    sc = Scenario(name="short_gust", duration_s=3.0, setpoint_m=1.0,
+                  gust=dataclasses.replace(g, start_s=1.0, duration_s=1.0))
+    p = [FuzzyPDParams(), tuning.load_tuned(TUNED)]
+    plain, _ = tuning.polish_costs(p, [sc])
+    cost, info = tuning.polish_costs(p, [sc], weights=tuning.PolishWeights(robust_draws=2))
+    assert all(0.0 <= d["robust"]["criterion_frac"] <= 1.0 for d in info)
+    assert_allclose(cost - plain, [10.0 * d["robust"]["penalty"] for d in info], atol=1e-12)
+
+
+def test_structure_options_are_carried_into_every_candidate_and_the_yaml(tmp_path):
+    """--observer-bandwidth/--disturbance-feedforward/--authority-scheduling:
+    the tuner flies and writes that structure; the YAML loads it back."""
+    out, argv = _tiny(tmp_path, "--observer-bandwidth", "10", "--disturbance-feedforward",
+                      "true", "--authority-scheduling", "true")
+    assert tune.main(argv) == 0
+    text = out.read_text()
+    assert "disturbance_feedforward: true" in text and "authority_scheduling: true" in text
+    p = tuning.load_tuned(out)
+    assert (p.observer_bandwidth_rad_s, p.disturbance_feedforward, p.authority_scheduling) \
+        == (10.0, True, True)
+    # --start-from carries its structure; an option overrides it
+    out2, argv2 = _tiny(tmp_path, "--start-from", str(out), "--authority-scheduling", "false")
+    out2 = out2.with_name("tiny2.yaml")
+    argv2[argv2.index("--out") + 1] = str(out2)
+    assert tune.main(argv2) == 0
+    p2 = tuning.load_tuned(out2)
+    assert (p2.observer_bandwidth_rad_s, p2.authority_scheduling) == (10.0, False)
+
+
+def test_structure_without_observer_is_refused_by_name(tmp_path, capsys):
+    out, argv = _tiny(tmp_path, "--disturbance-feedforward", "true")
+    assert tune.main(argv) == 2
+    assert "'disturbance_feedforward'" in capsys.readouterr().err
+    assert not out.exists()

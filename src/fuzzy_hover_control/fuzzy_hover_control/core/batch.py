@@ -47,11 +47,12 @@ import numpy as np
 from quad_sim.core.dynamics import derivatives_batch, model_constants
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 
-from .controllers import (FuzzyPDParams, PDParams, PIDParams, build_fuzzy_parts)
+from .controllers import (AUTHORITY_SCALE_LIMITS, FuzzyPDParams, PDParams, PIDParams,
+                          braking_authority, build_fuzzy_parts)
 from .headless import RunMetrics, evaluate, stamp_ns, stamp_seconds
 from .scenario import GustSpec, Scenario
 
-__all__ = ["Perturbations", "BatchRate", "BatchFuzzyPD", "BatchPD", "BatchPID",
+__all__ = ["Perturbations", "BatchRate", "BatchObserver", "BatchFuzzyPD", "BatchPD", "BatchPID",
            "batch_controller", "BatchTrace", "simulate", "vehicle_scenario", "metrics_of",
            "saturation_switches", "throughput"]
 
@@ -133,23 +134,76 @@ class _BatchBase:
     def reset(self) -> None:
         self.rate = BatchRate(self.n, self.cutoff_hz)
 
+    def _estimate(self, t, z):
+        return z, self.rate.update(t, z)
+
     def _parts(self, t, e, edot):
         raise NotImplementedError
 
     def _after(self, t, e, sat) -> None:
         pass
 
+    def _sent(self, w) -> None:
+        pass
+
     def update(self, t: np.ndarray, z: np.ndarray, setpoint: float):
         """Commands (N,) [rad/s] and saturation flags (N,) for samples (t, z)."""
-        edot = -self.rate.update(t, z)
-        e = setpoint - z
+        zu, rate = self._estimate(t, z)
+        edot = -rate
+        e = setpoint - zu
         up, ud, ui = self._parts(t, e, edot)
         raw = self.hover_rad_s + up + ud + ui
         w = np.where(raw < self.min_rad_s, self.min_rad_s,
                      np.where(raw > self.max_rad_s, self.max_rad_s, raw))
         sat = raw != w
         self._after(t, e, sat)
+        self._sent(w)
         return w, sat
+
+
+class BatchObserver:
+    """Vectorised :class:`.observer.AltitudeObserver` (finite samples only)."""
+
+    def __init__(self, n: int, bandwidth_rad_s: float, quad: QuadParams,
+                 max_gap_s: float = 1.0) -> None:
+        self.bw = float(bandwidth_rad_s)
+        self.max_gap_s = max_gap_s
+        self.g = quad.gravity_m_s2
+        self.k = 4.0 * quad.thrust_coeff_n_s2 / quad.mass_kg
+        self.w_min, self.w_max = quad.min_rotor_speed_rad_s, quad.max_rotor_speed_rad_s
+        self.t = np.full(n, np.nan)
+        self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)
+        self.w = np.full(n, math.sqrt(self.g / self.k))
+
+    def applied(self, w) -> None:
+        self.w = np.clip(w, self.w_min, self.w_max)
+
+    def update(self, t, z):
+        first = np.isnan(self.t)
+        dt = t - self.t
+        new = ~first & (dt > 0.0)
+        dts = np.where(new, dt, 1.0)
+        acc = self.k * self.w * self.w - self.g + self.d
+        zp = self.z + dts * (self.v + 0.5 * dts * acc)
+        vp = self.v + dts * acc
+        r = z - zp
+        th = np.exp(-self.bw * dts)
+        zn = zp + (1.0 - th ** 3) * r
+        vn = vp + 1.5 * (1.0 - th) ** 2 * (1.0 + th) * r / dts
+        dn = self.d + (1.0 - th) ** 3 * r / (dts * dts)
+        gap = new & (dt > self.max_gap_s)
+        zn = np.where(gap, z, zn)
+        vn = np.where(gap, (z - self.z) / dts, vn)
+        dn = np.where(gap, self.d, dn)
+        self.z = np.where(first, z, np.where(new, zn, self.z))
+        self.v = np.where(new, vn, self.v)
+        self.d = np.where(new, dn, self.d)
+        self.t = np.where(first | new, t, self.t)
+        return self.z, self.v
+
+    def hover_speed_rad_s(self):
+        w2 = np.maximum((self.g - self.d) / self.k, 0.0)
+        return np.clip(np.sqrt(w2), self.w_min, self.w_max)
 
 
 def _mu(x, a, b, c, d, inv_rise, inv_fall):
@@ -202,15 +256,41 @@ class BatchFuzzyPD(_BatchBase):
             else list(params)
         if len(plist) not in (1, n):
             raise ValueError(f"need 1 or {n} FuzzyPDParams, got {len(plist)}")
-        if len({p.rate_cutoff_hz for p in plist}) != 1:
-            raise ValueError("all vehicles of a batch need the same rate_cutoff_hz")
+        for name in ("rate_cutoff_hz", "observer_bandwidth_rad_s", "disturbance_feedforward",
+                     "authority_scheduling"):
+            if len({getattr(p, name) for p in plist}) != 1:
+                raise ValueError(f"all vehicles of a batch need the same {name}")
         parts = [build_fuzzy_parts(p) for p in plist]
         self.p_part = _HeightPart([fp for fp, _ in parts])
         self.d_part = _HeightPart([fd for _, fd in parts])
+        self.structure = plist[0]
         super().__init__(n, quad, plist[0].rate_cutoff_hz, hover_rad_s)
+        self._authority_nominal = braking_authority(self.quad, self.hover_rad_s)
+
+    def reset(self) -> None:
+        super().reset()
+        bw = self.structure.observer_bandwidth_rad_s
+        self.observer = BatchObserver(self.n, bw, self.quad) if bw > 0.0 else None
+
+    def _estimate(self, t, z):
+        return super()._estimate(t, z) if self.observer is None else self.observer.update(t, z)
+
+    def _sent(self, w) -> None:
+        if self.observer is not None:
+            self.observer.applied(w)
 
     def _parts(self, t, e, edot):
-        return self.p_part(e), self.d_part(edot), 0.0
+        p = self.structure
+        w_ff = self.hover_rad_s if self.observer is None else self.observer.hover_speed_rad_s()
+        if p.authority_scheduling:
+            dn, up = braking_authority(self.quad, w_ff)
+            (dn0, up0), (lo, hi) = self._authority_nominal, AUTHORITY_SCALE_LIMITS
+            with np.errstate(invalid="ignore", divide="ignore"):
+                a = np.where(e > 0.0, np.where(dn0 > 0.0, dn / dn0, 1.0),
+                             np.where(up0 > 0.0, up / up0, 1.0))
+            e = e * np.clip(a, lo, hi)
+        ui = w_ff - self.hover_rad_s if p.disturbance_feedforward else 0.0
+        return self.p_part(e), self.d_part(edot), ui
 
 
 class BatchPD(_BatchBase):

@@ -36,12 +36,13 @@ from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.core.spec import from_mapping, param, validate
 
 from .derivative import RateEstimator
+from .observer import AltitudeObserver
 from .mamdani import DEFUZZ_METHODS, PAPER_RULES, SisoMamdani
 from .membership import DownLinear, Triangle, UpLinear
 
 __all__ = ["ControlOutput", "FuzzyPDParams", "PDParams", "PIDParams", "FuzzyPD", "PD", "PID",
            "build_fuzzy_parts", "loop_shaping_gains", "altitude_gain", "make_controller",
-           "PD_PRESETS", "CONTROLLER_KINDS"]
+           "PD_PRESETS", "CONTROLLER_KINDS", "braking_authority", "AUTHORITY_SCALE_LIMITS"]
 
 CONTROLLER_KINDS = ("fuzzy_pd", "pd", "pid")
 
@@ -129,9 +130,25 @@ class FuzzyPDParams:
     rate_cutoff_hz: float = param(
         10.0, unit="Hz", doc="low-pass cutoff of the altitude-rate estimate; 0 = unfiltered",
         low=0.0, high=1e4)
+    observer_bandwidth_rad_s: float = param(
+        0.0, unit="rad/s", doc="beyond the paper: > 0 replaces the differentiated rate by an "
+        "altitude observer (core/observer.py) with this bandwidth; the P part acts on its "
+        "altitude, the D part on its climb rate. 0 = off (the paper)", low=0.0, high=1000.0)
+    disturbance_feedforward: bool = param(
+        False, unit="-", doc="beyond the paper: hover feed-forward from the observer's "
+        "estimate of the unmodelled acceleration (mass, thrust, drag, wind) instead of the "
+        "nominal hover speed; needs observer_bandwidth_rad_s > 0")
+    authority_scheduling: bool = param(
+        False, unit="-", doc="beyond the paper: scale the error by the vehicle's braking "
+        "authority estimated from the observer's hover speed over the nominal one (clipped to "
+        "0.1..10): a light vehicle starts braking earlier; needs observer_bandwidth_rad_s > 0")
 
     def __post_init__(self) -> None:
         validate(self)
+        for name in ("disturbance_feedforward", "authority_scheduling"):
+            if getattr(self, name) and self.observer_bandwidth_rad_s <= 0.0:
+                raise ValueError(f"parameter '{name}' = true needs the observer: set "
+                                 "'observer_bandwidth_rad_s' > 0 (e.g. 20.0)")
         _check_points("error_points_m", self.error_points_m, self.error_range_m)
         _check_points("p_output_points_rad_s", self.p_output_points_rad_s,
                       self.p_output_range_rad_s)
@@ -191,22 +208,32 @@ class _AltitudeController:
         """Forget all history (rate estimate, integrator)."""
         self._rate.reset()
 
+    def _estimate(self, t_s: float, altitude_m: float) -> tuple[float, float]:
+        """(altitude [m], climb rate [m/s]) the parts act on: the measurement
+        and its filtered derivative (the paper's)."""
+        return altitude_m, self._rate.update(t_s, altitude_m)
+
     def _parts(self, t_s: float, e: float, edot: float) -> tuple[float, float, float]:
         raise NotImplementedError
 
     def _after(self, t_s: float, e: float, saturated: bool) -> None:
         pass
 
+    def _sent(self, rotor_speed_rad_s: float) -> None:
+        """The command that goes out (an observer needs it); every path calls it."""
+
     def safe_output(self) -> ControlOutput:
         w = min(max(self.hover_rad_s, self.min_rad_s), self.max_rad_s)
+        self._sent(w)
         return ControlOutput(w, 0.0, 0.0, 0.0, 0.0, 0.0, False, False)
 
     def update(self, t_s: float, altitude_m: float, setpoint_m: float) -> ControlOutput:
         """One step at sample stamp ``t_s`` [s] with altitude and setpoint [m] (ENU up)."""
         if not (math.isfinite(t_s) and math.isfinite(altitude_m) and math.isfinite(setpoint_m)):
             return self.safe_output()
-        edot = -self._rate.update(t_s, altitude_m)
-        e = setpoint_m - altitude_m
+        z, rate = self._estimate(t_s, altitude_m)
+        edot = -rate
+        e = setpoint_m - z
         if not (math.isfinite(e) and math.isfinite(edot)):
             return self.safe_output()
         up, ud, ui = self._parts(t_s, e, edot)
@@ -217,20 +244,75 @@ class _AltitudeController:
             else raw
         sat = raw != w
         self._after(t_s, e, sat)
+        self._sent(w)
         return ControlOutput(w, e, edot, up, ud, ui, sat, True)
 
 
+def braking_authority(quad: QuadParams, hover_rad_s: float) -> tuple[float, float]:
+    """(down, up) acceleration [m/s^2] a vehicle that hovers at ``hover_rad_s``
+    reaches at the rotor limits: g (1 - (w_min / w_h)^2), g ((w_max / w_h)^2 - 1)."""
+    g = quad.gravity_m_s2
+    return (g * (1.0 - (quad.min_rotor_speed_rad_s / hover_rad_s) ** 2),
+            g * ((quad.max_rotor_speed_rad_s / hover_rad_s) ** 2 - 1.0))
+
+
+#: Bounds of the authority scale of ``FuzzyPDParams.authority_scheduling``.
+AUTHORITY_SCALE_LIMITS = (0.1, 10.0)
+
+
 class FuzzyPD(_AltitudeController):
-    """PD-like fuzzy controller: w = w_hover + F_P(e) + F_D(de/dt), clamped."""
+    """PD-like fuzzy controller: w = w_hover + F_P(e) + F_D(de/dt), clamped.
+
+    With ``observer_bandwidth_rad_s`` > 0 (beyond the paper) e and de/dt come
+    from :class:`.observer.AltitudeObserver`; with ``disturbance_feedforward``
+    the i part is the observer's hover speed minus the nominal one (the
+    feed-forward correction); with ``authority_scheduling`` the P part sees
+    ``e * a_est / a_nom``, where a is the braking acceleration toward the
+    setpoint (down for e > 0, up for e < 0; :func:`braking_authority`) of
+    the observer's hover speed and of the nominal one.
+    """
 
     def __init__(self, params: Optional[FuzzyPDParams] = None,
                  quad: Optional[QuadParams] = None) -> None:
         self.params = params if params is not None else FuzzyPDParams()
         super().__init__(quad, self.params.rate_cutoff_hz)
         self.p_part, self.d_part = build_fuzzy_parts(self.params)
+        bw = self.params.observer_bandwidth_rad_s
+        self.observer = AltitudeObserver(bw, self.quad) if bw > 0.0 else None
+        self._authority_nominal = braking_authority(self.quad, self.hover_rad_s)
+
+    def reset(self) -> None:
+        super().reset()
+        if getattr(self, "observer", None) is not None:
+            self.observer.reset()
+
+    def _estimate(self, t_s, altitude_m):
+        if self.observer is None:
+            return super()._estimate(t_s, altitude_m)
+        z, v, _ = self.observer.update(t_s, altitude_m)
+        return z, v
+
+    def _sent(self, rotor_speed_rad_s):
+        if self.observer is not None:
+            self.observer.applied(rotor_speed_rad_s)
+
+    def _authority_scale(self, e: float, w_ff: float) -> float:
+        """a_est / a_nom toward the setpoint, clipped (1 if the nominal is 0)."""
+        k = 0 if e > 0.0 else 1
+        nominal = self._authority_nominal[k]
+        if nominal <= 0.0:
+            return 1.0
+        lo, hi = AUTHORITY_SCALE_LIMITS
+        return min(max(braking_authority(self.quad, w_ff)[k] / nominal, lo), hi)
 
     def _parts(self, t_s, e, edot):
-        return self.p_part(e), self.d_part(edot), 0.0
+        p = self.params
+        w_ff = self.observer.hover_speed_rad_s() if self.observer is not None else self.hover_rad_s
+        e_in = e
+        if p.authority_scheduling:
+            e_in = e * self._authority_scale(e, w_ff)
+        ui = w_ff - self.hover_rad_s if p.disturbance_feedforward else 0.0
+        return self.p_part(e_in), self.d_part(edot), ui
 
 
 def loop_shaping_gains(crossover_rad_s: float, phase_margin_deg: float,

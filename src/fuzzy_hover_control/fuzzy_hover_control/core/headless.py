@@ -116,6 +116,30 @@ def fly(scenario: Scenario, controller, quad: Optional[QuadParams] = None, *,
                  cols["p"], cols["d"], cols["i"], sat, wall)
 
 
+class SensorDelay:
+    """A controller that receives each sample ``delay_steps`` samples late
+    (with that sample's own stamp; the first samples repeat sample 0): the
+    scalar twin of the batch loop's sensor delay line, for :func:`fly`."""
+
+    def __init__(self, controller, delay_steps: int) -> None:
+        if not (isinstance(delay_steps, int) and delay_steps >= 0):
+            raise ValueError(f"delay_steps must be an int >= 0, got {delay_steps!r}")
+        self.inner, self.delay_steps = controller, delay_steps
+        self.quad = getattr(controller, "quad", None)
+        self._hist: list = []
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self._hist = []
+
+    def update(self, t_s: float, altitude_m: float, setpoint_m: float):
+        self._hist.append((t_s, altitude_m))
+        t, z = self._hist[max(0, len(self._hist) - 1 - self.delay_steps)]
+        if len(self._hist) > self.delay_steps + 1:
+            self._hist.pop(0)
+        return self.inner.update(t, z, setpoint_m)
+
+
 @dataclasses.dataclass(frozen=True)
 class RunMetrics:
     """The numbers of a run: step response to the setpoint, and gust rejection."""

@@ -51,6 +51,7 @@ import numpy as np
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 
 from .batch import Perturbations, batch_controller, metrics_of, saturation_switches, simulate
+from .controllers import FuzzyPDParams
 from .scenario import GustSpec, Scenario
 
 __all__ = ["RANGES", "draw", "sweep", "summarize", "default_scenario", "controllers",
@@ -170,10 +171,17 @@ def summarize(res: Mapping[str, np.ndarray]) -> dict[str, float]:
     return s
 
 
+#: The paper's sets with the observer and its disturbance feed-forward (beyond
+#: the paper): what the structure alone does, without tuning the sets.
+PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=20.0,
+                                         disturbance_feedforward=True)
+
+
 def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, object]]:
     """Label -> (kind, params) of the swept controllers."""
-    from .controllers import FuzzyPDParams, PDParams, PIDParams
-    out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams())}
+    from .controllers import PDParams, PIDParams
+    out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
+           "fuzzy_pd (paper sets + observer)": ("fuzzy_pd", PAPER_SETS_WITH_OBSERVER)}
     if tuned_path is not None and Path(tuned_path).is_file():
         from .tuning import load_tuned
         out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_tuned(tuned_path))

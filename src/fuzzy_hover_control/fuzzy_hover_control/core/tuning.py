@@ -60,7 +60,7 @@ from .scenario import Scenario
 
 __all__ = ["SPACE", "CostWeights", "params_from_vector", "scenario_cost", "evaluate_candidates",
            "Tuner", "TuneSettings", "yaml_text", "load_tuned", "PolishWeights",
-           "PolishSettings", "polish_costs", "polish"]
+           "PolishSettings", "polish_costs", "polish", "draw_penalty", "robust_penalty"]
 
 #: (name, low, high, meaning) of each searched number of the paper's three
 #: sets per part (the first preset); ``log10_*`` are searched on a log scale
@@ -186,8 +186,10 @@ class CostWeights:
     # gust scenario on ``robust_draws`` fixed draws of robustness.draw(seed
     # ``robust_seed``; gust start and speed as multiples of that scenario's
     # gust, see robust_penalty); per draw the penalty is the overshoot above
-    # ``robust_overshoot_pct`` (per %) plus 1 if it saturates into
-    # oscillation; w_robust times the mean over the draws is added.
+    # ``robust_overshoot_pct`` (per %) plus 0.1 per saturation on/off switch
+    # in the last quarter of the mission, at most 1 (more than 2 switches is
+    # "saturates into oscillation"); w_robust times the mean over the draws
+    # is added.
     robust_draws: int = 0
     robust_seed: int = 11
     w_robust: float = 2.0
@@ -215,6 +217,15 @@ def scenario_cost(trace_vehicle, scenario: Scenario, quad: QuadParams,
                       "itae": m.step.itae, "switches": sw, "gust_m": gust}
 
 
+def draw_penalty(overshoot_pct, late_switches, overshoot_free_pct: float = 3.0) -> np.ndarray:
+    """Robustness penalty of each draw: the overshoot above ``overshoot_free_pct``
+    (per %) plus 0.1 per saturation switch in the last quarter of the mission,
+    at most 1. Smooth in the switch count: a step at "oscillating" (> 2
+    switches) would leave a local search nothing to follow."""
+    return (np.maximum(0.0, np.asarray(overshoot_pct, float) - overshoot_free_pct)
+            + np.minimum(1.0, np.asarray(late_switches, float) / 10.0))
+
+
 def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: QuadParams,
                    weights: CostWeights, dt_s: float = 0.002) -> tuple[np.ndarray, np.ndarray]:
     """Mean robustness penalty of each set over the fixed draws (see
@@ -240,7 +251,7 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
     late = saturation_switches(tr.saturated, tr.t_s,
                                after_s=0.75 * scenario.duration_s).reshape(n, k)
     osc = late > robustness.OSCILLATION_SWITCHES
-    pen = np.maximum(0.0, os_ - weights.robust_overshoot_pct) + osc
+    pen = draw_penalty(os_, late, weights.robust_overshoot_pct)
     ok = (os_ <= robustness.CRITERION_OVERSHOOT_PCT) & ~osc
     return pen.mean(axis=1), ok.mean(axis=1)
 
@@ -323,13 +334,17 @@ class Tuner:
     """Differential evolution over :data:`SPACE` with a JSON checkpoint after
     every generation. ``run()`` continues from the checkpoint if ``resume``."""
 
-    VERSION = 2   # 2: the checkpoint also holds the solver's sample-index permutation
+    VERSION = 3   # 2: the solver's sample-index permutation; 3: the base structure
 
     def __init__(self, scenarios: Sequence[Scenario], settings: TuneSettings = TuneSettings(),
                  quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
                  checkpoint: Optional[Path] = None, dt_s: float = 0.002,
-                 log: Callable[[str], None] = print) -> None:
+                 log: Callable[[str], None] = print,
+                 base: Optional[FuzzyPDParams] = None) -> None:
         self.scenarios = list(scenarios)
+        #: Everything but the sets (observer, feed-forward, rate filter): the
+        #: structure every candidate flies with (params_from_vector's base).
+        self.base = base if base is not None else FuzzyPDParams()
         self.settings = settings
         self.quad = quad if quad is not None else QuadParams()
         self.weights = weights
@@ -351,7 +366,7 @@ class Tuner:
     # -- objective: x has shape (D, S) (vectorised) --
     def _objective(self, x: np.ndarray) -> np.ndarray:
         cols = np.atleast_2d(np.asarray(x).T) if np.ndim(x) == 2 else np.atleast_2d(x)
-        params = [params_from_vector(c) for c in cols]
+        params = [params_from_vector(c, self.base) for c in cols]
         costs, info = evaluate_candidates(params, self.scenarios, self.quad, self.weights,
                                           self.dt_s)
         for c, j, d in zip(cols, costs, info):
@@ -362,7 +377,8 @@ class Tuner:
         return {"version": self.VERSION, "settings": dataclasses.asdict(self.settings),
                 "weights": dataclasses.asdict(self.weights), "bounds": BOUNDS,
                 "scenarios": [dataclasses.asdict(sc) for sc in self.scenarios],
-                "quad": dataclasses.asdict(self.quad), "dt_s": self.dt_s}
+                "quad": dataclasses.asdict(self.quad), "dt_s": self.dt_s,
+                "base": dataclasses.asdict(self.base)}
 
     @property
     def best_x(self) -> np.ndarray:
@@ -370,7 +386,7 @@ class Tuner:
 
     @property
     def best_params(self) -> FuzzyPDParams:
-        return params_from_vector(self.best_x)
+        return params_from_vector(self.best_x, self.base)
 
     @property
     def best_cost(self) -> float:
@@ -462,13 +478,16 @@ class Tuner:
 # ----------------------------------------------------------------------------- YAML
 _FIELDS = ("error_range_m", "error_points_m", "p_output_range_rad_s", "p_output_points_rad_s",
            "error_rate_range_m_s", "error_rate_points_m_s", "d_output_range_rad_s",
-           "d_output_points_rad_s", "defuzz", "rate_cutoff_hz")
+           "d_output_points_rad_s", "defuzz", "rate_cutoff_hz", "observer_bandwidth_rad_s",
+           "disturbance_feedforward", "authority_scheduling")
 
 
 def yaml_text(params: FuzzyPDParams, comments: Sequence[str] = ()) -> str:
     """A ROS params file selecting ``fuzzy_pd`` with these sets (a second
     ``--params-file`` after config/hover.yaml); ``comments`` go on top."""
     def val(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
         if isinstance(v, tuple):
             return "[" + ", ".join(repr(float(x)) for x in v) + "]"
         return v if isinstance(v, str) else repr(float(v))
@@ -510,6 +529,14 @@ class PolishWeights:
     w_gust: float = 100.0
     unsettled_penalty: float = 5.0
     tie: float = 1e-3          # breaks ties of the max (moves the other scenario too)
+    # Robustness term (0 draws = off), added to J: w_robust times the mean
+    # robustness penalty of CostWeights (overshoot above robust_overshoot_pct
+    # per %, plus 0.1 per late saturation switch, at most 1 per draw) over
+    # robust_draws fixed draws (robustness.draw, seed robust_seed).
+    robust_draws: int = 0
+    robust_seed: int = 11
+    w_robust: float = 10.0
+    robust_overshoot_pct: float = 3.0
 
 
 def polish_costs(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
@@ -521,6 +548,16 @@ def polish_costs(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
     worst = np.full(len(params), -np.inf)
     mean = np.zeros(len(params))
     _, info = evaluate_candidates(params, scenarios, quad, CostWeights(), dt_s)
+    robust = np.zeros(len(params))
+    gusty = [sc for sc in scenarios if sc.gust is not None]
+    if weights.robust_draws > 0 and gusty:
+        cw = CostWeights(robust_draws=weights.robust_draws, robust_seed=weights.robust_seed,
+                         robust_overshoot_pct=weights.robust_overshoot_pct)
+        for idx in _shape_groups(params):
+            pen, ok = robust_penalty([params[i] for i in idx], gusty[0], quad, cw, dt_s)
+            robust[idx] = weights.w_robust * pen
+            for v, i in enumerate(idx):
+                info[i]["robust"] = {"penalty": float(pen[v]), "criterion_frac": float(ok[v])}
     for i, d in enumerate(info):
         for sc in scenarios:
             s = d[sc.name]
@@ -530,7 +567,7 @@ def polish_costs(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
                 j += weights.w_gust * max(0.0, s["gust_m"] - weights.gust_m) / weights.gust_m
             worst[i] = max(worst[i], j)
             mean[i] += r / len(scenarios)
-    return worst + weights.tie * mean, info
+    return worst + weights.tie * mean + robust, info
 
 
 @dataclasses.dataclass(frozen=True)
@@ -553,7 +590,8 @@ class PolishSettings:
 def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
            settings: PolishSettings = PolishSettings(), quad: Optional[QuadParams] = None,
            weights: PolishWeights = PolishWeights(), dt_s: float = 0.002,
-           log: Callable[[str], None] = print, state: Optional[dict] = None) -> dict:
+           log: Callable[[str], None] = print, state: Optional[dict] = None,
+           base: Optional[FuzzyPDParams] = None) -> dict:
     """Local refinement from ``x0`` (a point of :data:`SPACE`). Returns (and
     keeps up to date in ``state``, so a KeyboardInterrupt leaves the best so
     far there) ``{"x", "cost", "info", "iteration", "nfev", "step"}``."""
@@ -562,7 +600,7 @@ def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
     width = hi - lo
     state = state if state is not None else {}
     x = np.clip(np.asarray(x0, dtype=float), lo, hi)
-    c, info = polish_costs([params_from_vector(x)], scenarios, quad, weights, dt_s)
+    c, info = polish_costs([params_from_vector(x, base)], scenarios, quad, weights, dt_s)
     state.update(x=x.copy(), cost=float(c[0]), info=info[0], iteration=0, nfev=1,
                  step=settings.step)
     log(f"polish start  cost {state['cost']:.4f}  {summary_line(info[0])}")
@@ -584,8 +622,8 @@ def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
                 y[k] = np.clip(y[k] + sgn * step * width[k], lo[k], hi[k])
             if np.any(y != x):
                 cand.append(y)
-        costs, infos = polish_costs([params_from_vector(y) for y in cand], scenarios, quad,
-                                    weights, dt_s)
+        costs, infos = polish_costs([params_from_vector(y, base) for y in cand], scenarios,
+                                    quad, weights, dt_s)
         best = int(np.argmin(costs))             # first of equal costs: deterministic
         moved = costs[best] < state["cost"]
         if moved:
