@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import dataclasses
 import math
 import os
 import shutil
@@ -374,7 +373,10 @@ def main(argv: Optional[list[str]] = None) -> int:
     try:
         scenario = load_scenario(args.scenario, config / "scenarios")
         if args.duration is not None:
-            scenario = dataclasses.replace(scenario, duration_s=args.duration)
+            full, scenario = scenario, scenario.with_duration(args.duration)
+            if full.gust is not None and scenario.gust is None:
+                say(f"--duration {args.duration:g} s ends before the gust at "
+                    f"{full.gust.start_s:g} s: flying without the gust")
         quad = _vehicle_params(params_file)
     except (OSError, ValueError) as exc:
         print(f"[hover_bringup] error: {exc}", file=sys.stderr)

@@ -221,10 +221,7 @@ def main(argv: Optional[list[str]] = None) -> int:
         print(f"[hover_tune] error: {exc}", file=sys.stderr)
         return 2
     if args.duration is not None:
-        import dataclasses
-        scenarios = [dataclasses.replace(sc, duration_s=args.duration,
-                                         gust=sc.gust if sc.gust and sc.gust.start_s
-                                         < args.duration else None) for sc in scenarios]
+        scenarios = [sc.with_duration(args.duration) for sc in scenarios]
     if args.compare:
         return compare(scenarios, args.tuned or args.out, quad, Path("docs"))
     if args.robustness:

@@ -62,3 +62,18 @@ def test_pd_loop_shaping_climb_near_paper(rows):
 def test_pid_settles(rows, setpoint_m):
     m = rows[("pid", setpoint_m)].metrics
     assert math.isfinite(m.settling_time_s) and m.overshoot_pct < 5.0
+
+
+def test_shortened_mission_drops_a_gust_it_no_longer_reaches(tmp_path, capsys):
+    """hover_8m_gust cut to 10 s: the 15 s gust is dropped (and the user told),
+    not refused; cut to 20 s it stays. The headless bring-up flies the 10 s."""
+    from pathlib import Path
+
+    from fuzzy_hover_control import bringup
+    from fuzzy_hover_control.core.scenario import load_scenario
+    sc = load_scenario("hover_8m_gust", Path(__file__).resolve().parents[3] / "config" / "scenarios")
+    assert sc.with_duration(10.0).gust is None and sc.with_duration(10.0).duration_s == 10.0
+    assert sc.with_duration(20.0).gust == sc.gust
+    assert bringup.main(["--scenario", "hover_8m_gust", "--duration", "10", "--headless",
+                         "--out", str(tmp_path)]) == 0
+    assert "ends before the gust at 15 s: flying without the gust" in capsys.readouterr().out

@@ -69,6 +69,13 @@ class Scenario:
     def initial_altitude_m(self) -> float:
         return float(self.initial_position_m[2])
 
+    def with_duration(self, duration_s: float) -> "Scenario":
+        """The same mission cut (or extended) to ``duration_s``; a gust that
+        would start at or after the new end is dropped (callers tell the
+        user: compare ``.gust``)."""
+        gust = self.gust if self.gust is not None and self.gust.start_s < duration_s else None
+        return dataclasses.replace(self, duration_s=duration_s, gust=gust)
+
 
 def scenario_from_mapping(name: str, data: Mapping[str, Any]) -> Scenario:
     """Build a Scenario from the ``mission`` mapping of a scenario file."""
