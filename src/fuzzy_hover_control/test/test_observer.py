@@ -42,14 +42,15 @@ def _feed(obs, times, z, w):
 
 
 def test_constant_disturbance_and_rate_are_recovered():
-    """A vehicle 20 % heavier than the model at a constant 900 rad/s: the
-    true acceleration is K w^2 / 1.2 - g; the observer finds the rate and the
-    unexplained part (K w^2 (1/1.2 - 1)) to 1e-6 within 2 s at 20 rad/s."""
+    """A vehicle 20 % heavier than the model at a constant 900 rad/s (no
+    drag, in model and data): the true acceleration is K w^2 / 1.2 - g; the
+    observer finds the rate and the unexplained part (K w^2 (1/1.2 - 1)) to
+    1e-6 within 2 s at 20 rad/s."""
     w = 900.0
     acc = K * w * w / 1.2 - Q.gravity_m_s2
     t = np.arange(0, 2001) * 0.002
     z = 3.0 + 0.4 * t + 0.5 * acc * t * t
-    obs = AltitudeObserver(20.0, Q)
+    obs = AltitudeObserver(20.0, dataclasses.replace(Q, drag_coeff=0.0))
     obs.update(t[0], z[0])
     obs.applied(w)
     zh, vh, dh = _feed(obs, t[1:], z[1:], w)
@@ -66,6 +67,27 @@ def test_hover_speed_of_a_hovering_vehicle_is_its_true_hover_speed(mass_scale, t
     t = np.arange(0, 1501) * 0.002
     _feed(obs, t, np.full_like(t, 5.0), w_true)
     assert obs.hover_speed_rad_s() == pytest.approx(w_true, abs=1e-6)
+
+
+def test_drag_is_modelled_so_a_nominal_climb_leaves_d_near_zero():
+    """The nominal vehicle climbing 0 -> 8 m with the paper's sets: once off
+    the ground |d| stays below 0.05 m/s^2 (measured 0.001) with the drag in
+    the model; without it d is the drag, ~0.6 m/s^2 at the peak climb rate."""
+    sc = dataclasses.replace(load_scenario("hover_8m_gust", SCENARIOS), duration_s=8.0,
+                             gust=None)
+    peaks = {}
+    for label, quad_model in (("drag", Q), ("no drag", dataclasses.replace(Q, drag_coeff=0.0))):
+        obs = AltitudeObserver(20.0, quad_model)
+        c = FuzzyPD(FuzzyPDParams(), Q)
+        tr = fly(sc, c, Q)
+        d = []
+        for t, z, w in zip(tr.t_s, tr.altitude_m, tr.command_rad_s):
+            d.append(obs.update(t, z)[2])
+            obs.applied(w)
+        d = np.array(d)
+        peaks[label] = float(np.abs(d[tr.t_s > 0.5]).max())
+    print(f"\npeak |d| after take-off: {peaks}")
+    assert peaks["drag"] < 0.05 and peaks["no drag"] > 0.3
 
 
 def test_hover_speed_is_clamped_to_the_rotor_limits():

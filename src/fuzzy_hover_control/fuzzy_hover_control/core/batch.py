@@ -170,6 +170,7 @@ class BatchObserver:
         self.max_gap_s = max_gap_s
         self.g = quad.gravity_m_s2
         self.k = 4.0 * quad.thrust_coeff_n_s2 / quad.mass_kg
+        self.kd = 0.5 * quad.air_density_kg_m3 * quad.drag_coeff * quad.drag_area_z_m2 / quad.mass_kg
         self.w_min, self.w_max = quad.min_rotor_speed_rad_s, quad.max_rotor_speed_rad_s
         self.t = np.full(n, np.nan)
         self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)
@@ -183,7 +184,7 @@ class BatchObserver:
         dt = t - self.t
         new = ~first & (dt > 0.0)
         dts = np.where(new, dt, 1.0)
-        acc = self.k * self.w * self.w - self.g + self.d
+        acc = self.k * self.w * self.w - self.g - self.kd * self.v * np.abs(self.v) + self.d
         zp = self.z + dts * (self.v + 0.5 * dts * acc)
         vp = self.v + dts * acc
         r = z - zp

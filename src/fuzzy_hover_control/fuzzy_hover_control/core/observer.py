@@ -12,15 +12,23 @@ PD (fuzzy or linear) removes.
 :class:`AltitudeObserver` is an extended-state observer (the "ESO" of active
 disturbance rejection control) of the vertical channel, ENU (up positive)::
 
-    z'' = a(w) + d,   a(w) = 4 b w^2 / m - g     (nominal b, m, g; all four
-                                                  rotors at the common speed w)
+    z'' = a(w, v) + d,   a(w, v) = 4 b w^2 / m - g - k v |v|
+
+with the nominal b, m, g, all four rotors at the common speed w, and the
+still-air vertical drag of the simulator's model, k = rho C_d A_z / (2 m)
+(0.052 1/m with the defaults: 1.3 m/s^2 at a 5 m/s climb). Modelling the
+drag keeps ``d`` near zero in nominal flight, so that a feed-forward from
+``d`` corrects what differs from the configured vehicle (mass, thrust
+coefficient, wind) and not the drag of every climb, which the sets already
+account for (they are tuned on the model with drag).
 
 States: altitude ``z`` [m], climb rate ``v`` [m/s], and ``d`` [m/s^2], all
-the vertical acceleration the nominal thrust model does not explain: a
-different mass or thrust coefficient, drag, wind, the ground's reaction.
+the vertical acceleration the nominal model does not explain: a different
+mass or thrust coefficient, wind, the ground's reaction.
 Per accepted sample (interval ``dt`` from the sample stamps, irregular
 allowed) it predicts with the rotor speed it was told was applied over the
-interval (:meth:`applied`), then corrects with the measurement residual
+interval (:meth:`applied`; the drag from the climb rate at the start of the
+interval), then corrects with the measurement residual
 ``r = z_meas - z_pred``::
 
     z += alpha r,   v += beta r / dt,   d += 2 gamma r / dt^2
@@ -63,7 +71,8 @@ def observer_gains(bandwidth_rad_s: float, dt_s: float) -> tuple[float, float, f
 class AltitudeObserver:
     """Extended-state observer of (altitude, climb rate, unmodelled acceleration)."""
 
-    __slots__ = ("bandwidth_rad_s", "max_gap_s", "g", "thrust_per_w2", "w_min", "w_max",
+    __slots__ = ("bandwidth_rad_s", "max_gap_s", "g", "thrust_per_w2", "drag_per_v2", "w_min",
+                 "w_max",
                  "_t", "z", "v", "d", "_w", "rejected", "dropped", "repeated")
 
     def __init__(self, bandwidth_rad_s: float, quad: Optional[QuadParams] = None,
@@ -78,6 +87,8 @@ class AltitudeObserver:
         self.max_gap_s = float(max_gap_s)
         self.g = quad.gravity_m_s2                                # [m/s^2]
         self.thrust_per_w2 = 4.0 * quad.thrust_coeff_n_s2 / quad.mass_kg  # [m/s^2 per (rad/s)^2]
+        self.drag_per_v2 = (0.5 * quad.air_density_kg_m3 * quad.drag_coeff
+                            * quad.drag_area_z_m2 / quad.mass_kg)  # [1/m]
         self.w_min = quad.min_rotor_speed_rad_s                   # [rad/s]
         self.w_max = quad.max_rotor_speed_rad_s                   # [rad/s]
         self.reset()
@@ -120,7 +131,8 @@ class AltitudeObserver:
         if dt > self.max_gap_s:
             z, v, d = z_m, (z_m - self.z) / dt, self.d
         else:
-            acc = self.thrust_per_w2 * self._w * self._w - self.g + self.d
+            acc = (self.thrust_per_w2 * self._w * self._w - self.g
+                   - self.drag_per_v2 * self.v * abs(self.v) + self.d)
             zp = self.z + dt * (self.v + 0.5 * dt * acc)
             vp = self.v + dt * acc
             r = z_m - zp
