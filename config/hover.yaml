@@ -81,7 +81,8 @@
       d_output_range_rad_s: 500.0  # the paper: [-500, 500]
       defuzz: height               # height (linear map) | centroid (literal Mamdani)
       rate_cutoff_hz: 10.0
-      # Beyond the paper (README "Beyond the paper: observer"); all off = the paper:
+      # Beyond the paper (README "Beyond the paper", docs/tuning.md); all off = the paper;
+      # config/fuzzy_pd_tuned.yaml turns them on:
       observer_bandwidth_rad_s: 0.0     # > 0: altitude observer (altitude, rate, disturbance)
       disturbance_feedforward: false    # hover feed-forward from the observer's disturbance
       authority_scheduling: false       # scale e by the estimated braking authority

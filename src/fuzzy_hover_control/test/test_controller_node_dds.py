@@ -13,6 +13,7 @@ import math
 import signal
 import time
 from collections import Counter
+from pathlib import Path
 
 import pytest
 import yaml
@@ -95,6 +96,35 @@ def test_climbs_to_setpoint_and_holds_it(ros, hover_yaml):
     assert worst <= band, f"left the 2 % band while holding: {worst:.4f} m off"
     assert all(s.mode == "control" and s.controller == "fuzzy_pd" and s.setpoint_m == target
                and state_is_finite(s) for s in held)
+
+
+TUNED_PRESET = Path(__file__).resolve().parents[3] / "config" / "fuzzy_pd_tuned.yaml"
+
+
+def test_tuned_preset_holds_a_heavier_vehicle_without_offset(ros, hover_yaml):
+    """controller_node with config/fuzzy_pd_tuned.yaml as a second params file,
+    sim_node flying a vehicle 15 % heavier than the controller's model
+    (4.6 kg against 4 kg): the preset's observer feed-forward holds 2 m to
+    1 cm, and its i part is the hover speed correction,
+    (sqrt(1.15) - 1) x 870.3 = 63.0 rad/s."""
+    target = 2.0
+    heavy = ros.tmp_path / "heavy.yaml"
+    heavy.write_text(yaml.safe_dump({"sim_node": {"ros__parameters": {"mass_kg": 4.6}}}))
+    state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
+    ros.start("sim_node", "--params-file", str(heavy), params_file=hover_yaml)
+    ros.start("controller_node", "--params-file", str(TUNED_PRESET), "--params-file",
+              controller_params(ros.tmp_path, target_altitude_m=target), params_file=hover_yaml)
+
+    def settled():
+        s = state.last
+        return (s is not None and s.mode == "control" and abs(s.altitude_m - target) <= 0.01
+                and abs(s.i_part_rad_s - 63.0) < 2.0)
+    ros.spin_until(settled, 25.0, "2 m held to 1 cm with the hover correction")
+    i = len(state.msgs)
+    ros.spin_until(lambda: len(state.msgs) - i >= 500, 10.0, "1 s of controller state")
+    held = state.since(i)
+    assert max(abs(s.altitude_m - target) for s in held) <= 0.01
+    assert all(abs(s.i_part_rad_s - (math.sqrt(1.15) - 1.0) * HOVER) < 1.0 for s in held[-100:])
 
 
 def test_setpoint_topic_followed_and_out_of_range_refused(ros, hover_yaml):

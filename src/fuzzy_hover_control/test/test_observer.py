@@ -132,15 +132,20 @@ def test_options_need_the_observer(name):
 
 def test_authority_scale():
     """1 at the nominal hover speed; a light vehicle (lower hover speed) has
-    less braking downward (< 1 for e > 0) and more upward; clipped."""
+    less braking downward (< 1 for e > 0: it brakes earlier) and more upward,
+    which is clipped to 1 (a stronger brake changes nothing); at least 0.1."""
     c = FuzzyPD(FuzzyPDParams(authority_scheduling=True, **OBS))
     assert c._authority_scale(1.0, W_H) == pytest.approx(1.0)
     assert c._authority_scale(-1.0, W_H) == pytest.approx(1.0)
     dn, up = braking_authority(Q, 760.0)
     dn0, up0 = braking_authority(Q, W_H)
     assert c._authority_scale(2.0, 760.0) == pytest.approx(dn / dn0) and dn / dn0 < 0.5
-    assert c._authority_scale(-2.0, 760.0) == pytest.approx(up / up0) and up / up0 > 2
-    assert c._authority_scale(2.0, 701.0) == AUTHORITY_SCALE_LIMITS[0]
+    assert up / up0 > 2 and c._authority_scale(-2.0, 760.0) == 1.0
+    assert AUTHORITY_SCALE_LIMITS == (0.1, 1.0)
+    assert c._authority_scale(2.0, 701.0) == 0.1
+    _, heavy_up = braking_authority(Q, 950.0)   # heavy: brakes harder going down, weaker up
+    assert c._authority_scale(2.0, 950.0) == 1.0
+    assert heavy_up / up0 < 0.5 and c._authority_scale(-2.0, 950.0) == pytest.approx(heavy_up / up0)
 
 
 def _heavy_hover(params, mass_scale=1.15, duration_s=20.0):

@@ -11,8 +11,8 @@ TUNED = Path(__file__).resolve().parents[3] / "config" / "fuzzy_pd_tuned.yaml"
 
 #: Measured with the committed preset: fraction of 200 draws (seed 3) with
 #: overshoot <= 5 % and no saturation oscillation (docs/tuning.md).
-MEASURED_CRITERION_FRAC = 0.17
-FLOOR_MARGIN = 0.03
+MEASURED_CRITERION_FRAC = 0.990
+FLOOR_MARGIN = 0.01
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +30,20 @@ def test_tuned_sets_regression_floor_in_a_small_monte_carlo(tuned_sweep):
     assert frac >= MEASURED_CRITERION_FRAC - FLOOR_MARGIN
 
 
-def test_tuned_sets_meet_the_99_percent_criterion(tuned_sweep):
-    _, res = tuned_sweep
+@pytest.mark.slow
+def test_tuned_sets_meet_the_99_percent_criterion_in_1000_draws():
+    """The issue's criterion on the sweep docs/tuning.md reports (1000 draws,
+    seed 1): overshoot <= 5 % and no saturation oscillation in >= 99 % of
+    the draws (measured 99.4 %), overshoot <= 5 % in every draw; the worst
+    case is printed."""
+    pert = robustness.draw(1000, seed=1)
+    res = robustness.sweep("fuzzy_pd", tuning.load_tuned(TUNED), pert, seed=1)
     frac = float(robustness.criterion(res).mean())
-    if frac < 0.99:
-        pytest.xfail(f"stretch target: {100 * frac:.1f} % of the draws meet the criterion "
-                     "(target 99 %); see docs/tuning.md 'Monte-Carlo'")
+    print(f"\ntuned, 1000 draws (seed 1): criterion met in {100 * frac:.1f} %, overshoot <= 5 % "
+          f"in {100 * float(np.mean(res['overshoot_pct'] <= 5.0)):.1f} %; worst "
+          f"{robustness.worst_case(res, pert)}")
     assert frac >= 0.99
+    assert (res["overshoot_pct"] <= robustness.CRITERION_OVERSHOOT_PCT).all()
 
 
 def test_draws_are_seeded_flyable_and_inside_the_ranges():

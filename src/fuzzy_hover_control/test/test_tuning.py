@@ -65,17 +65,22 @@ def test_space_gives_valid_five_set_parts_and_round_trips():
     for _ in range(200):                       # every point of the box is a valid set
         p = tuning.params_from_vector(lo + (hi - lo) * rng.random(len(lo)))
         assert len(p.error_points_m) == 5 and len(p.error_rate_points_m_s) == 3
-    three = tuning.load_tuned(ROOT / "config" / "fuzzy_pd_tuned.yaml")
-    x = tuning.vector_from_params(three)
-    assert tuning.params_from_vector(x) == three or len(three.error_points_m) == 3
+    preset = tuning.load_tuned(ROOT / "config" / "fuzzy_pd_tuned.yaml")
+    x = tuning.vector_from_params(preset)       # the sets; the rest comes from the base
+    assert tuning.params_from_vector(x, preset) == preset or len(preset.error_points_m) == 3
 
 
-def test_robustness_term_adds_a_penalty():
+def _short_gust_and_two_sets():
+    """A 3 s, 1 m mission with the hover_8m_gust gust at 1 s; paper and tuned sets."""
     import dataclasses
     g = load_scenario("hover_8m_gust", SCENARIOS).gust
     sc = Scenario(name="short_gust", duration_s=3.0, setpoint_m=1.0,
                   gust=dataclasses.replace(g, start_s=1.0, duration_s=1.0))
-    p = [FuzzyPDParams(), tuning.load_tuned(TUNED)]
+    return sc, [FuzzyPDParams(), tuning.load_tuned(TUNED)]
+
+
+def test_robustness_term_adds_a_penalty():
+    sc, p = _short_gust_and_two_sets()
     base, _ = tuning.evaluate_candidates(p, [sc])
     w = tuning.CostWeights(robust_draws=2)
     cost, info = tuning.evaluate_candidates(p, [sc], weights=w)
@@ -137,11 +142,7 @@ def test_draw_penalty_is_smooth_in_the_switch_count():
 
 
 def test_polish_cost_with_robust_draws_adds_the_term():
-    import dataclasses
-    g = load_scenario("hover_8m_gust", SCENARIOS).gust
-    sc = Scenario(name="short_gust", duration_s=3.0, setpoint_m=1.0,
-                  gust=dataclasses.replace(g, start_s=1.0, duration_s=1.0))
-    p = [FuzzyPDParams(), tuning.load_tuned(TUNED)]
+    sc, p = _short_gust_and_two_sets()
     plain, _ = tuning.polish_costs(p, [sc])
     cost, info = tuning.polish_costs(p, [sc], weights=tuning.PolishWeights(robust_draws=2))
     assert all(0.0 <= d["robust"]["criterion_frac"] <= 1.0 for d in info)

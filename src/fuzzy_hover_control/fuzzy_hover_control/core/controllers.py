@@ -136,12 +136,14 @@ class FuzzyPDParams:
         "altitude, the D part on its climb rate. 0 = off (the paper)", low=0.0, high=1000.0)
     disturbance_feedforward: bool = param(
         False, unit="-", doc="beyond the paper: hover feed-forward from the observer's "
-        "estimate of the unmodelled acceleration (mass, thrust, drag, wind) instead of the "
-        "nominal hover speed; needs observer_bandwidth_rad_s > 0")
+        "estimate of the unmodelled acceleration (mass, thrust coefficient, wind; the still-air "
+        "drag is in its model) instead of the nominal hover speed; needs "
+        "observer_bandwidth_rad_s > 0")
     authority_scheduling: bool = param(
         False, unit="-", doc="beyond the paper: scale the error by the vehicle's braking "
-        "authority estimated from the observer's hover speed over the nominal one (clipped to "
-        "0.1..10): a light vehicle starts braking earlier; needs observer_bandwidth_rad_s > 0")
+        "authority estimated from the observer's hover speed over the nominal one, clipped to "
+        "0.1..1 (a weaker brake starts braking earlier, a stronger one changes nothing); "
+        "needs observer_bandwidth_rad_s > 0")
 
     def __post_init__(self) -> None:
         validate(self)
@@ -257,7 +259,12 @@ def braking_authority(quad: QuadParams, hover_rad_s: float) -> tuple[float, floa
 
 
 #: Bounds of the authority scale of ``FuzzyPDParams.authority_scheduling``.
-AUTHORITY_SCALE_LIMITS = (0.1, 10.0)
+#: At most 1: a vehicle that brakes harder than the nominal one keeps the
+#: nominal sets. (Scaling up as well, to 10, made the P part of light
+#: vehicles 2.4x steeper above the setpoint, where it pushes the command
+#: down onto the rotor minimum they hover close to: 5 mm of altitude noise
+#: then chattered on the limit in ~0.4 % of the Monte-Carlo draws.)
+AUTHORITY_SCALE_LIMITS = (0.1, 1.0)
 
 
 class FuzzyPD(_AltitudeController):
@@ -267,9 +274,11 @@ class FuzzyPD(_AltitudeController):
     from :class:`.observer.AltitudeObserver`; with ``disturbance_feedforward``
     the i part is the observer's hover speed minus the nominal one (the
     feed-forward correction); with ``authority_scheduling`` the P part sees
-    ``e * a_est / a_nom``, where a is the braking acceleration toward the
-    setpoint (down for e > 0, up for e < 0; :func:`braking_authority`) of
-    the observer's hover speed and of the nominal one.
+    ``e * a_est / a_nom`` (clipped to :data:`AUTHORITY_SCALE_LIMITS`), where
+    a is the braking acceleration toward the setpoint (down for e > 0, up
+    for e < 0; :func:`braking_authority`) of the observer's hover speed and
+    of the nominal one: the switching curve of a time-optimal climb,
+    e = v^2 / (2 a), stretched to the vehicle's own brake.
     """
 
     def __init__(self, params: Optional[FuzzyPDParams] = None,
