@@ -215,6 +215,46 @@ def test_batch_observer_equals_scalar(opts):
                                    thrust_coeff_n_s2=Q.thrust_coeff_n_s2 * b)
         ref = fly(sc, SensorDelay(FuzzyPD(p, Q), int(d)), true)
         assert_allclose(tr.altitude_m[:, i], ref.altitude_m, rtol=0, atol=1e-8)
+        assert_allclose(tr.command_rad_s[:, i], ref.command_rad_s, rtol=0, atol=1e-6)
+
+
+def test_batch_observer_equals_scalar_on_every_kind_of_stamp():
+    """First sample, steps, a repeated and an out-of-order stamp, a gap over
+    max_gap_s, changing rotor speeds: BatchObserver == AltitudeObserver."""
+    seq = [(0.0, 1.0, 900.0), (0.002, 1.001, 950.0), (0.004, 1.003, 800.0),
+           (0.004, 9.0, 800.0), (0.003, 9.0, 870.0), (0.006, 1.004, 1000.0),
+           (1.5, 3.0, 870.0), (1.502, 3.01, 700.0), (1.52, 3.02, 870.0)]
+    ref = AltitudeObserver(20.0, Q)
+    bat = batch.BatchObserver(2, 20.0, Q)
+    for t, z, w in seq:
+        zr, vr, dr = ref.update(t, z)
+        zb, vb = bat.update(np.array([t, t]), np.array([z, z]))
+        assert_allclose([zb[0], vb[0], bat.d[0]], [zr, vr, dr], rtol=1e-12, atol=1e-12)
+        assert bat.hover_speed_rad_s()[1] == pytest.approx(ref.hover_speed_rad_s(), abs=1e-9)
+        ref.applied(w)
+        bat.applied(np.array([w, w]))
+
+
+def test_rotor_minimum_zero_and_a_vehicle_pushed_up_gives_finite_commands():
+    """Rotor minimum 0 (allowed): a vehicle resting on a block 0.3 m up with
+    the setpoint at 0 drives the observer's d above g, its hover speed to 0;
+    the authority scale falls back to 1 and every command stays finite
+    (scalar and batch)."""
+    q0 = dataclasses.replace(Q, min_rotor_speed_rad_s=0.0)
+    p = FuzzyPDParams(disturbance_feedforward=True, authority_scheduling=True,
+                      observer_bandwidth_rad_s=10.0)
+    c = FuzzyPD(p, q0)
+    bc = batch.BatchFuzzyPD(1, p, q0)
+    rng = np.random.default_rng(2)
+    zero_hover = 0
+    for k in range(10000):
+        t, z = k * 0.002, 0.3 + 0.001 * rng.standard_normal()
+        out = c.update(t, z, 0.0)
+        w, _ = bc.update(np.array([t]), np.array([z]), 0.0)
+        assert math.isfinite(out.rotor_speed_rad_s) and np.isfinite(w).all()
+        zero_hover += c.observer.hover_speed_rad_s() == 0.0
+    assert zero_hover > 100                   # d >= g happened, many times
+    assert c._authority_scale(1.0, 0.0) == 1.0
 
 
 def test_batch_refuses_mixed_structures():

@@ -51,8 +51,9 @@ def test_tuned_meets_targets(tuned, name):
     assert m.step.overshoot_pct <= 1.0
     if m.gust is not None:
         assert m.gust.peak_deviation_m <= 0.5 * default.gust.peak_deviation_m
-    # Both met by the committed preset (DE generation 27, then --polish): the
-    # target is 1.1 x the time-optimal bound on each scenario.
+    # Both met by the committed preset (DE generation 27, --polish, then --polish
+    # with the observer: docs/tuning.md "Reproduce"): the target is 1.1 x the
+    # time-optimal bound on each scenario.
     assert ratio <= 1.1
 
 

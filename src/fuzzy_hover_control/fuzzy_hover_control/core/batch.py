@@ -50,6 +50,7 @@ from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 from .controllers import (AUTHORITY_SCALE_LIMITS, FuzzyPDParams, PDParams, PIDParams,
                           braking_authority, build_fuzzy_parts)
 from .headless import RunMetrics, evaluate, stamp_ns, stamp_seconds
+from .observer import observer_gains, vertical_model
 from .scenario import GustSpec, Scenario
 
 __all__ = ["Perturbations", "BatchRate", "BatchObserver", "BatchFuzzyPD", "BatchPD", "BatchPID",
@@ -162,36 +163,38 @@ class _BatchBase:
 
 
 class BatchObserver:
-    """Vectorised :class:`.observer.AltitudeObserver` (finite samples only)."""
+    """Vectorised :class:`.observer.AltitudeObserver`, same model and gains.
+    Finite samples only: a non-finite sample would stay in the state (the
+    scalar rejects it; the batch loop never produces one)."""
 
     def __init__(self, n: int, bandwidth_rad_s: float, quad: QuadParams,
                  max_gap_s: float = 1.0) -> None:
-        self.bw = float(bandwidth_rad_s)
+        self.bandwidth_rad_s = float(bandwidth_rad_s)
         self.max_gap_s = max_gap_s
-        self.g = quad.gravity_m_s2
-        self.k = 4.0 * quad.thrust_coeff_n_s2 / quad.mass_kg
-        self.kd = 0.5 * quad.air_density_kg_m3 * quad.drag_coeff * quad.drag_area_z_m2 / quad.mass_kg
-        self.w_min, self.w_max = quad.min_rotor_speed_rad_s, quad.max_rotor_speed_rad_s
-        self.t = np.full(n, np.nan)
-        self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)
-        self.w = np.full(n, math.sqrt(self.g / self.k))
+        # g [m/s^2], 4 b / m [m/s^2 per (rad/s)^2], vertical drag k [1/m]
+        self.g, self.thrust_per_w2, self.drag_per_v2 = vertical_model(quad)
+        self.w_min_rad_s, self.w_max_rad_s = quad.min_rotor_speed_rad_s, quad.max_rotor_speed_rad_s
+        self.t = np.full(n, np.nan)                                   # last stamp [s]
+        self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)  # [m], [m/s], [m/s^2]
+        self.w_rad_s = np.full(n, math.sqrt(self.g / self.thrust_per_w2))  # applied speed
 
     def applied(self, w) -> None:
-        self.w = np.clip(w, self.w_min, self.w_max)
+        self.w_rad_s = np.clip(w, self.w_min_rad_s, self.w_max_rad_s)
 
     def update(self, t, z):
         first = np.isnan(self.t)
         dt = t - self.t
         new = ~first & (dt > 0.0)
         dts = np.where(new, dt, 1.0)
-        acc = self.k * self.w * self.w - self.g - self.kd * self.v * np.abs(self.v) + self.d
+        acc = (self.thrust_per_w2 * self.w_rad_s * self.w_rad_s - self.g
+               - self.drag_per_v2 * self.v * np.abs(self.v) + self.d)
         zp = self.z + dts * (self.v + 0.5 * dts * acc)
         vp = self.v + dts * acc
         r = z - zp
-        th = np.exp(-self.bw * dts)
-        zn = zp + (1.0 - th ** 3) * r
-        vn = vp + 1.5 * (1.0 - th) ** 2 * (1.0 + th) * r / dts
-        dn = self.d + (1.0 - th) ** 3 * r / (dts * dts)
+        a, b, c = observer_gains(self.bandwidth_rad_s, dts)
+        zn = zp + a * r
+        vn = vp + b * r / dts
+        dn = self.d + 2.0 * c * r / (dts * dts)
         gap = new & (dt > self.max_gap_s)
         zn = np.where(gap, z, zn)
         vn = np.where(gap, (z - self.z) / dts, vn)
@@ -203,8 +206,8 @@ class BatchObserver:
         return self.z, self.v
 
     def hover_speed_rad_s(self):
-        w2 = np.maximum((self.g - self.d) / self.k, 0.0)
-        return np.clip(np.sqrt(w2), self.w_min, self.w_max)
+        w2 = np.maximum((self.g - self.d) / self.thrust_per_w2, 0.0)
+        return np.clip(np.sqrt(w2), self.w_min_rad_s, self.w_max_rad_s)
 
 
 def _mu(x, a, b, c, d, inv_rise, inv_fall):
@@ -266,7 +269,9 @@ class BatchFuzzyPD(_BatchBase):
         self.d_part = _HeightPart([fd for _, fd in parts])
         self.structure = plist[0]
         super().__init__(n, quad, plist[0].rate_cutoff_hz, hover_rad_s)
-        self._authority_nominal = braking_authority(self.quad, self.hover_rad_s)
+        # The nominal vehicle's brake, also when hover_rad_s is the true one
+        # (robustness.sweep(feedforward="true")), as in the scalar controller.
+        self._authority_nominal = braking_authority(self.quad, hover_rotor_speed_rad_s(self.quad))
 
     def reset(self) -> None:
         super().reset()
@@ -284,11 +289,12 @@ class BatchFuzzyPD(_BatchBase):
         p = self.structure
         w_ff = self.hover_rad_s if self.observer is None else self.observer.hover_speed_rad_s()
         if p.authority_scheduling:
-            dn, up = braking_authority(self.quad, w_ff)
+            dn, up = braking_authority(self.quad, np.maximum(w_ff, 1e-9))
             (dn0, up0), (lo, hi) = self._authority_nominal, AUTHORITY_SCALE_LIMITS
             with np.errstate(invalid="ignore", divide="ignore"):
                 a = np.where(e > 0.0, np.where(dn0 > 0.0, dn / dn0, 1.0),
                              np.where(up0 > 0.0, up / up0, 1.0))
+            a = np.where(w_ff > 0.0, a, 1.0)   # no thrust needed: no estimate of the brake
             e = e * np.clip(a, lo, hi)
         ui = w_ff - self.hover_rad_s if p.disturbance_feedforward else 0.0
         return self.p_part(e), self.d_part(edot), ui

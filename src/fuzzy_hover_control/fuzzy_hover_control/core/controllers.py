@@ -71,6 +71,15 @@ SET_NAMES = {3: ("NS", "Z", "PS"), 5: ("NB", "NS", "Z", "PS", "PB")}
 FIVE_SET_RULES = tuple((n, n) for n in SET_NAMES[5])
 
 
+#: Bounds of the authority scale of ``FuzzyPDParams.authority_scheduling``.
+#: At most 1: a vehicle that brakes harder than the nominal one keeps the
+#: nominal sets. (Scaling up as well, to 10, made the P part of light
+#: vehicles 2.4x steeper above the setpoint, where it pushes the command
+#: down onto the rotor minimum they hover close to: 5 mm of altitude noise
+#: then chattered on the limit in ~0.4 % of the Monte-Carlo draws.)
+AUTHORITY_SCALE_LIMITS = (0.1, 1.0)
+
+
 def _check_points(name: str, pts: tuple, rng: float) -> None:
     if len(pts) not in (0, 3, 5):
         raise ValueError(f"parameter '{name}': expected [] , 3 breakpoints [NS|Z, apex, Z|PS] "
@@ -142,8 +151,8 @@ class FuzzyPDParams:
     authority_scheduling: bool = param(
         False, unit="-", doc="beyond the paper: scale the error by the vehicle's braking "
         "authority estimated from the observer's hover speed over the nominal one, clipped to "
-        "0.1..1 (a weaker brake starts braking earlier, a stronger one changes nothing); "
-        "needs observer_bandwidth_rad_s > 0")
+        f"{AUTHORITY_SCALE_LIMITS[0]:g}..{AUTHORITY_SCALE_LIMITS[1]:g} (a weaker brake starts "
+        "braking earlier, a stronger one changes nothing); needs observer_bandwidth_rad_s > 0")
 
     def __post_init__(self) -> None:
         validate(self)
@@ -258,15 +267,6 @@ def braking_authority(quad: QuadParams, hover_rad_s: float) -> tuple[float, floa
             g * ((quad.max_rotor_speed_rad_s / hover_rad_s) ** 2 - 1.0))
 
 
-#: Bounds of the authority scale of ``FuzzyPDParams.authority_scheduling``.
-#: At most 1: a vehicle that brakes harder than the nominal one keeps the
-#: nominal sets. (Scaling up as well, to 10, made the P part of light
-#: vehicles 2.4x steeper above the setpoint, where it pushes the command
-#: down onto the rotor minimum they hover close to: 5 mm of altitude noise
-#: then chattered on the limit in ~0.4 % of the Monte-Carlo draws.)
-AUTHORITY_SCALE_LIMITS = (0.1, 1.0)
-
-
 class FuzzyPD(_AltitudeController):
     """PD-like fuzzy controller: w = w_hover + F_P(e) + F_D(de/dt), clamped.
 
@@ -306,10 +306,12 @@ class FuzzyPD(_AltitudeController):
             self.observer.applied(rotor_speed_rad_s)
 
     def _authority_scale(self, e: float, w_ff: float) -> float:
-        """a_est / a_nom toward the setpoint, clipped (1 if the nominal is 0)."""
+        """a_est / a_nom toward the setpoint, clipped; 1 if the nominal brake is 0
+        or the observer's hover speed is 0 (a rotor minimum of 0 and a vehicle
+        pushed up or resting: no estimate of its brake)."""
         k = 0 if e > 0.0 else 1
         nominal = self._authority_nominal[k]
-        if nominal <= 0.0:
+        if nominal <= 0.0 or w_ff <= 0.0:
             return 1.0
         lo, hi = AUTHORITY_SCALE_LIMITS
         return min(max(braking_authority(self.quad, w_ff)[k] / nominal, lo), hi)

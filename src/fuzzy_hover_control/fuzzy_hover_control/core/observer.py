@@ -57,15 +57,26 @@ from __future__ import annotations
 import math
 from typing import Optional
 
+import numpy as np
+
+from quad_sim.core.dynamics import model_constants
 from quad_sim.core.params import QuadParams
 
-__all__ = ["AltitudeObserver", "observer_gains"]
+__all__ = ["AltitudeObserver", "observer_gains", "vertical_model"]
 
 
-def observer_gains(bandwidth_rad_s: float, dt_s: float) -> tuple[float, float, float]:
-    """(alpha, beta, gamma) of a triple pole at exp(-bandwidth dt) (module doc)."""
-    th = math.exp(-bandwidth_rad_s * dt_s)
+def observer_gains(bandwidth_rad_s: float, dt_s):
+    """(alpha, beta, gamma) of a triple pole at exp(-bandwidth dt) (module doc);
+    ``dt_s`` a float or an array (the batch twin)."""
+    th = (np.exp if isinstance(dt_s, np.ndarray) else math.exp)(-bandwidth_rad_s * dt_s)
     return 1.0 - th ** 3, 1.5 * (1.0 - th) ** 2 * (1.0 + th), 0.5 * (1.0 - th) ** 3
+
+
+def vertical_model(quad: QuadParams) -> tuple[float, float, float]:
+    """(g [m/s^2], 4 b / m [m/s^2 per (rad/s)^2], k = rho C_d A_z / (2 m) [1/m])
+    of the observer's model, from the simulator's own constants."""
+    c = model_constants(quad)
+    return c[0], 4.0 * c[1], c[9]
 
 
 class AltitudeObserver:
@@ -85,10 +96,8 @@ class AltitudeObserver:
         quad = quad if quad is not None else QuadParams()
         self.bandwidth_rad_s = float(bandwidth_rad_s)
         self.max_gap_s = float(max_gap_s)
-        self.g = quad.gravity_m_s2                                # [m/s^2]
-        self.thrust_per_w2 = 4.0 * quad.thrust_coeff_n_s2 / quad.mass_kg  # [m/s^2 per (rad/s)^2]
-        self.drag_per_v2 = (0.5 * quad.air_density_kg_m3 * quad.drag_coeff
-                            * quad.drag_area_z_m2 / quad.mass_kg)  # [1/m]
+        # g [m/s^2], 4 b / m [m/s^2 per (rad/s)^2], vertical drag k [1/m]
+        self.g, self.thrust_per_w2, self.drag_per_v2 = vertical_model(quad)
         self.w_min = quad.min_rotor_speed_rad_s                   # [rad/s]
         self.w_max = quad.max_rotor_speed_rad_s                   # [rad/s]
         self.reset()

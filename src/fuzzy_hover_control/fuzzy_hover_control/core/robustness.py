@@ -3,8 +3,11 @@
 Each draw perturbs one vehicle flying ``hover_8m_gust`` (:func:`draw`):
 
 =====================  =====================================================
-mass                   x U(0.8, 1.2)  (the controller keeps the nominal
-                       hover feed-forward unless ``feedforward="true"``)
+mass                   x U(0.8, 1.2)  (the controllers are configured with
+                       the nominal vehicle: their hover feed-forward is the
+                       nominal one, or the observer's estimate with
+                       ``disturbance_feedforward``; ``feedforward="true"``
+                       gives them the true hover speed instead)
 thrust coefficient b   x U(0.9, 1.1)
 gust speed             U(0, 1.5) x 6.5 m/s upward, 2 s
 gust start             U(12, 18) s
@@ -173,7 +176,7 @@ def summarize(res: Mapping[str, np.ndarray]) -> dict[str, float]:
 
 #: The paper's sets with the observer and its disturbance feed-forward (beyond
 #: the paper): what the structure alone does, without tuning the sets.
-PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=20.0,
+PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=10.0,
                                          disturbance_feedforward=True)
 
 
@@ -226,7 +229,8 @@ def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
                      f"{100 * s['criterion_frac']:.1f} %"])
         worst.append(f"{label}: worst {worst_case(res, pert)}")
     title = (f"Monte-Carlo, {draws} draws (seed {seed}; {draw_stats['rejected']} infeasible "
-             f"vehicles rejected and redrawn), hover_8m_gust, feed-forward {feedforward}")
+             f"vehicles rejected and redrawn), hover_8m_gust, hover speed given to the "
+             f"controllers: {feedforward}")
     if markdown:
         lines = [title, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         lines += ["| " + " | ".join(r) + " |" for r in rows]
