@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from quad_sim.core.runtime import (CALM, STALE_POLICIES, TIME_MODES, CommandGate, PeriodStats,
-                                   SimSettings, WindGate)
+from quad_sim.core.runtime import (CALM, STALE_POLICIES, TIME_MODES, AnswerWait, CommandGate,
+                                   PeriodStats, SimSettings, WaitAction, WindGate)
 
 HOVER, MIN = 870.26, 700.0
 
@@ -196,3 +196,37 @@ def test_sim_settings_accepts_values_at_the_edges(field, value):
 def test_sim_settings_is_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         SimSettings().rate_hz = 1.0  # type: ignore[misc]
+
+
+# ------------------------------------------------------------------ AnswerWait
+def test_answer_wait_resends_every_period_and_gives_up_after_the_timeout():
+    w = AnswerWait(resend_s=0.1, timeout_s=0.35)
+    w.sent(10.0, step=5, new=True)
+    assert w.poll(10.05) == WaitAction()                      # not due yet
+    assert w.poll(10.1) == WaitAction(resend=True)
+    w.sent(10.1, step=5, new=False)
+    assert w.next_resend_s == pytest.approx(10.2)
+    w.sent(10.2, step=5, new=False)
+    w.sent(10.3, step=5, new=False)
+    assert w.poll(10.39) == WaitAction()
+    assert w.poll(10.4) == WaitAction(give_up=True)           # 0.4 s since the first send
+    w.sent(10.41, step=6, new=True)                           # the next sample: a new clock
+    assert w.poll(10.52) == WaitAction(resend=True)
+
+
+def test_answer_wait_step_zero_waits_forever_and_logs_once():
+    w = AnswerWait(resend_s=0.25, timeout_s=0.5)
+    w.sent(0.0, step=0)
+    actions = []
+    for i in range(1, 100):                                   # 25 s, 50x the timeout
+        a = w.poll(i * 0.25)
+        actions.append(a)
+        w.sent(i * 0.25, step=0, new=False)
+    assert actions[0] == WaitAction(resend=True, log_first_wait=True)
+    assert all(a == WaitAction(resend=True) for a in actions[1:])
+
+
+@pytest.mark.parametrize("resend, timeout", [(0.0, 1.0), (0.1, 0.0), (-1.0, 1.0)])
+def test_answer_wait_refuses_non_positive_periods(resend, timeout):
+    with pytest.raises(ValueError, match="must be > 0"):
+        AnswerWait(resend, timeout)

@@ -319,6 +319,35 @@ def test_lockstep_is_bit_identical_across_runs_and_faster_than_real_time(ros, ho
     assert sim_s / max(wall_a, wall_b) > 0.5
 
 
+def test_lockstep_resends_waits_at_t0_and_steps_on_after_its_timeout(ros, hover_yaml, tmp_path):
+    """Nobody answers: sample 0 is sent again every 0.1 s and the sim waits at
+    t = 0 (logged once). Then the client answers samples 0, 1 and 2 only: the
+    sim resends sample 3, and after lockstep_timeout_s (0.3 s) steps with the
+    last command, warns, and publishes sample 4."""
+    extra = override(tmp_path, "lockstep_timeout", time_mode="lockstep", lockstep_timeout_s=0.3)
+    sim = ros.start("sim_node", "--params-file", str(extra), params_file=hover_yaml)
+    armed, answered = [False], []
+
+    def law(stamp_ns, z, vz):
+        if armed[0] and len(answered) < 3 and stamp_ns not in answered:
+            answered.append(stamp_ns)
+            return HOVER_W
+        return None
+    v = Vehicle(ros, law=law)
+    v.wait_connected()
+    ros.spin_until(lambda: len(v.samples) >= 4, 5.0, "sample 0 sent again while nobody answers")
+    assert all(s[0] == 0 for s in v.samples)                 # held at t = 0
+    assert log_of(sim).count("waiting for the first motor command at t = 0") == 1
+    armed[0] = True
+    ros.spin_until(lambda: any(s[0] >= 4 * DT_NS for s in v.samples), 5.0,
+                   "sample 4, after the timeout step of the unanswered sample 3")
+    assert answered == [0, DT_NS, 2 * DT_NS]
+    assert [s[0] for s in v.samples].count(3 * DT_NS) >= 2   # sample 3 was sent again
+    log = log_of(sim)
+    assert "lockstep: no command for t=0.006 s within 0.3 s; stepping with the last one" in log
+    assert sim.alive()
+
+
 # ------------------------------------------------------------ 6. configuration errors
 
 def _variant(tmp_path: Path, hover_yaml: Path, name: str, old: str, new: str) -> Path:

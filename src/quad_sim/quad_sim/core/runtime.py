@@ -8,6 +8,8 @@
   heard of for ``timeout_s`` (a dead disturbance node leaves no gust blowing).
 * :class:`PeriodStats`: loop period statistics (percentiles, missed
   deadlines) for logs and benchmarks.
+* :class:`AnswerWait`: while a published sample waits for its command (lockstep,
+  and the real-time start gate): when to send it again, when to give up.
 """
 
 from __future__ import annotations
@@ -221,3 +223,62 @@ class PeriodStats:
             return "no steps yet"
         return (f"{s['count']} steps, rate {s['rate_hz']:.2f} Hz, period p50 {s['p50_ms']:.3f} ms, "
                 f"p99 {s['p99_ms']:.3f} ms, max {s['max_ms']:.3f} ms, missed {s['missed']}")
+
+
+@dataclasses.dataclass(frozen=True)
+class WaitAction:
+    """What to do while a sample waits for its answer (:meth:`AnswerWait.poll`)."""
+
+    resend: bool = False           # publish the waiting sample again
+    give_up: bool = False          # step with the last command (warn)
+    log_first_wait: bool = False   # say once that step 0 waits for the first command
+
+
+class AnswerWait:
+    """When a published sample that waits for its command is sent again, and
+    when the wait is given up (ROS-free; times in s on any monotonic clock).
+
+    * The sample goes out again every ``resend_s`` while unanswered: a reader
+      that matched after it was published would otherwise never see it.
+    * Step 0 waits as long as it takes (the controller may start late); the
+      first time it has waited ``resend_s`` it is worth one log line.
+    * A later step gives up after ``timeout_s`` from its first send: the sim
+      then steps with the last command.
+
+    Call :meth:`sent` with ``new=True`` when a sample goes out the first time,
+    ``new=False`` when it is sent again; :meth:`poll` at any rate.
+    """
+
+    def __init__(self, resend_s: float, timeout_s: float) -> None:
+        if not (resend_s > 0.0 and timeout_s > 0.0):
+            raise ValueError(f"resend_s and timeout_s must be > 0 s, got {resend_s!r}, "
+                             f"{timeout_s!r}")
+        self.resend_s = float(resend_s)
+        self.timeout_s = float(timeout_s)
+        self._first_sent_s = self._sent_s = 0.0
+        self._step = 0
+        self._logged = False
+
+    def sent(self, now_s: float, step: int, new: bool = True) -> None:
+        """Sample ``step`` went out at ``now_s`` (first time if ``new``)."""
+        self._sent_s = now_s
+        if new:
+            self._first_sent_s = now_s
+            self._step = step
+
+    @property
+    def next_resend_s(self) -> float:
+        """When the waiting sample is due again."""
+        return self._sent_s + self.resend_s
+
+    def poll(self, now_s: float) -> WaitAction:
+        """The action due at ``now_s`` for the waiting sample (no answer yet)."""
+        if now_s < self.next_resend_s:
+            return WaitAction()
+        if self._step == 0:
+            first = not self._logged
+            self._logged = True
+            return WaitAction(resend=True, log_first_wait=first)
+        if now_s - self._first_sent_s >= self.timeout_s:
+            return WaitAction(give_up=True)
+        return WaitAction(resend=True)

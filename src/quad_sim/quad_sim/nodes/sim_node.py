@@ -44,7 +44,7 @@ from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.core.dynamics import QuadSim
 from quad_sim.core.frames import rotate_world_to_body
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.runtime import CommandGate, PeriodStats, SimSettings, WindGate
+from quad_sim.core.runtime import AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
 from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
 from quad_sim.ros.params import SpecParameters
@@ -88,16 +88,15 @@ class SimNode(Node):
             f"{self._gate.hover_rad_s:.1f} rad/s, stale commands after {s.command_timeout_s:g} s: "
             f"{s.stale_command_policy}")
         self._thread = None
+        self._wait = AnswerWait(_RESEND_S, s.lockstep_timeout_s)
         if self._lockstep:
             self._k = 0                # samples published so far - 1
             self._pending_ns = None    # stamp of the sample waiting for its answer
-            self._sent_at = self._first_sent_at = time.monotonic()
             self._ended = False
-            self._waiting_logged = False
             self._last_step_ns = time.monotonic_ns()
             self.create_timer(_RESEND_S, self._on_lockstep_timer,
                               clock=RosClock(clock_type=ClockType.STEADY_TIME))
-            self._send_sample()
+            self._send_sample(new=True)
         else:
             self._thread = threading.Thread(target=self._loop, name="sim_loop", daemon=True)
             self._thread.start()
@@ -114,6 +113,7 @@ class SimNode(Node):
     def _on_params(self, group: str, value) -> None:
         if group == "sim":
             self.settings = value
+            self._wait.timeout_s = value.lockstep_timeout_s
             self._gate.timeout_s = value.command_timeout_s
             self._gate.policy = value.stale_command_policy
             self._wind.timeout_s = value.wind_timeout_s
@@ -143,9 +143,9 @@ class SimNode(Node):
             self._inputs_arrived.set()
 
     # --------------------------------------------------------------- lockstep
-    def _send_sample(self) -> None:
+    def _send_sample(self, new: bool) -> None:
         self._pending_ns = self._publish_sample(self._k)
-        self._sent_at = time.monotonic()
+        self._wait.sent(time.monotonic(), self._k, new)
 
     def _lockstep_step(self, forced: bool = False) -> None:
         """Step if the pending sample has its inputs (or ``forced``), then send the next."""
@@ -162,25 +162,28 @@ class SimNode(Node):
         now = time.monotonic_ns()
         self.stats.add((now - self._last_step_ns) * 1e-9)
         self._last_step_ns = now
-        self._first_sent_at = time.monotonic()
-        self._send_sample()
+        self._send_sample(new=True)
 
     def _on_lockstep_timer(self) -> None:
         """Re-send an unanswered sample; after lockstep_timeout_s step without its answer."""
-        if self._ended or time.monotonic() - self._sent_at < _RESEND_S:
+        if self._ended:
             return
-        if self._k == 0:
-            if not self._waiting_logged:
-                self.get_logger().info("waiting for the first motor command at t = 0")
-                self._waiting_logged = True
-        elif time.monotonic() - self._first_sent_at >= self.settings.lockstep_timeout_s:
+        action = self._wait.poll(time.monotonic())
+        self._report(action)
+        if action.give_up:
+            self._lockstep_step(forced=True)
+        elif action.resend:
+            self._send_sample(new=False)
+
+    def _report(self, action) -> None:
+        """The log lines of an AnswerWait action."""
+        if action.log_first_wait:
+            self.get_logger().info("waiting for the first motor command at t = 0")
+        if action.give_up:
             self.get_logger().warning(
                 f"lockstep: no command for t={self.sim.time_s:.3f} s within "
                 f"{self.settings.lockstep_timeout_s:g} s; stepping with the last one",
                 throttle_duration_sec=_WARN_PERIOD_S)
-            self._lockstep_step(forced=True)
-            return
-        self._send_sample()
 
     # -------------------------------------------------------------- real time
     def _loop(self) -> None:
@@ -191,7 +194,7 @@ class SimNode(Node):
             self._fail()
 
     def _run_realtime(self) -> None:
-        if self.settings.start_on_first_command and self._wait_for_inputs(0) is None:
+        if self.settings.start_on_first_command and self._wait_for_first_command() is None:
             return
         period_ns = int(round(1e9 / self.settings.rate_hz))
         t0 = time.monotonic_ns()
@@ -221,38 +224,24 @@ class SimNode(Node):
                 self.stats.reset_window()
                 next_stats += self.settings.stats_period_s
 
-    def _wait_for_inputs(self, k: int):
-        """Real time with start_on_first_command: publish sample k and wait for
-        its command; None when stopping.
-
-        The sample is sent again every ``_RESEND_S`` while waiting (a reader
-        that matched late would otherwise never see it). Step 0 waits as long
-        as it takes; later steps give up after ``lockstep_timeout_s``.
-        """
-        started = time.monotonic()
-        warned = False
+    def _wait_for_first_command(self):
+        """Real time with start_on_first_command: publish sample 0 and wait
+        for its command, sending it again as :class:`AnswerWait` says; its
+        stamp, or None when stopping."""
+        stamp_ns = self._publish_sample(0)
+        self._wait.sent(time.monotonic(), 0, new=True)
         while not self._stop.is_set():
-            self._inputs_arrived.clear()
-            stamp_ns = self._publish_sample(k)
-            resend_at = time.monotonic() + _RESEND_S
-            while time.monotonic() < resend_at:
-                if self._have_inputs_for(stamp_ns):
-                    return stamp_ns
-                self._inputs_arrived.wait(max(0.0, resend_at - time.monotonic()))
-                self._inputs_arrived.clear()
             if self._have_inputs_for(stamp_ns):
                 return stamp_ns
-            waited = time.monotonic() - started
-            if k == 0:
-                if not warned:
-                    self.get_logger().info("waiting for the first motor command at t = 0")
-                    warned = True
-            elif waited >= self.settings.lockstep_timeout_s:
-                self.get_logger().warning(
-                    f"lockstep: no command for t={self.sim.time_s:.3f} s within "
-                    f"{self.settings.lockstep_timeout_s:g} s; stepping with the last one",
-                    throttle_duration_sec=_WARN_PERIOD_S)
+            self._inputs_arrived.wait(max(0.0, self._wait.next_resend_s - time.monotonic()))
+            self._inputs_arrived.clear()
+            if self._have_inputs_for(stamp_ns):
                 return stamp_ns
+            action = self._wait.poll(time.monotonic())
+            self._report(action)
+            if action.resend:
+                self._publish_sample(0)
+                self._wait.sent(time.monotonic(), 0, new=False)
         return None
 
     def _have_inputs_for(self, stamp_ns: int) -> bool:
