@@ -70,6 +70,8 @@
     failsafe_margin_rad_s: 20.0    # failsafe rotor speed = hover - margin: a slow descent
     watchdog_rate_hz: 50.0
     publish_state: true
+    min_valid_altitude_m: -1.0     # altitude samples outside [min, max] are glitches: failsafe
+    max_valid_altitude_m: 1000.0
     fuzzy_pd:
       # The paper's two SISO Mamdani parts, rules NS->NS, Z->Z, PS->PS.
       # Sets: NS = down_linear, Z = triangle, PS = up_linear over each universe;

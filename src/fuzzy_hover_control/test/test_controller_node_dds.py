@@ -281,9 +281,15 @@ def test_hostile_altitude_never_crashes_nor_leaks_nonfinite(ros, hover_yaml):
         (11, 4_294_967_295, 0.5),            # nanosec beyond one second
         (12, 0, 1e-300), (12, 2_000_000, 0.0),
     ]
+    modes = {}
     for sec, ns, z in samples:
-        feed.send(sec, ns, z)
+        modes[(sec, ns, z)] = feed.send(sec, ns, z).mode
         assert ctrl.alive(), ctrl.output()[-2000:]
+    # finite but implausible (outside [-1, 1000] m): failsafe, like non-finite ones
+    for key in ((10, 4_000_000, math.nan), (10, 12_000_000, -5.0), (10, 14_000_000, 1e6),
+                (10, 16_000_000, 1e308)):
+        assert modes[key] == "failsafe", key
+    assert modes[(10, 10_000_000, 0.7)] == "control"
     feed.send(20, 0, 1.0)
     assert feed.send(20, 2_000_000, 1.0).mode == "control"  # recovered after the garbage
     ros.spin_for(0.3)  # and a few failsafe ticks once the feed stops

@@ -139,6 +139,36 @@ def test_resume_on_fresh_data_with_reset_controller():
     assert sup.on_tick(101.002 + 0.99 * TIMEOUT) is None
 
 
+@pytest.mark.parametrize("alt", [-1.0001, -5.0, 1000.5, 1e6, 1e308, -1e308])
+def test_failsafe_on_implausible_altitude_and_recovery(alt):
+    """Finite but outside [min_valid_altitude_m, max_valid_altitude_m] = [-1, 1000] m:
+    a glitch, not flown on (the controller never sees it), failsafe with the
+    reason; the next plausible sample controls again."""
+    sup, spy = make()
+    feed(sup, 3, z=1.0)
+    n_calls = len(spy.calls)
+    d = sup.on_altitude(0.006, alt, 100.006)
+    assert d.mode == "failsafe" and d.mode_changed
+    assert "implausible altitude" in d.reason and "[-1, 1000] m" in d.reason
+    assert len(spy.calls) == n_calls and sup.last_altitude_m == 1.0
+    assert_allclose(d.output.rotor_speed_rad_s, HOVER - 20.0)
+    for edge in (-1.0, 1000.0):                   # the band is inclusive
+        assert sup.on_altitude(0.008, edge, 100.008).mode == "control"
+    r = sup.on_altitude(0.010, 1.0, 100.010)
+    assert r.mode == "control" and r.output.valid
+
+
+def test_implausible_samples_do_not_count_as_fresh():
+    """A stream of glitches never refreshes the altitude clock: the watchdog
+    keeps the failsafe and says why."""
+    sup, _ = make()
+    feed(sup, 3, z=1.0)
+    for k in range(200):
+        sup.on_altitude(0.006 + k * 0.002, 5e3, 100.006 + k * 0.002)
+    t = sup.on_tick(100.006 + 199 * 0.002)
+    assert t is not None and t.mode == "failsafe"
+
+
 def test_recovery_after_nonfinite_sample():
     sup, _ = make()
     feed(sup, 3, z=1.0)
@@ -171,7 +201,9 @@ def test_settings_validation():
     ControllerSettings(target_altitude_m=10.0, max_altitude_m=10.0)  # equal is fine
     for bad in ({"controller": "lqr"}, {"target_altitude_m": -1.0},
                 {"altitude_timeout_s": 0.0}, {"failsafe_margin_rad_s": -1.0},
-                {"watchdog_rate_hz": 0.0}, {"max_altitude_m": math.nan}):
+                {"watchdog_rate_hz": 0.0}, {"max_altitude_m": math.nan},
+                {"min_valid_altitude_m": 0.5}, {"max_valid_altitude_m": 50.0},
+                {"min_valid_altitude_m": math.nan}):
         name = next(iter(bad))
         with pytest.raises(ValueError, match=name):
             ControllerSettings(**bad)

@@ -6,7 +6,9 @@ watchdog tick, which command goes out:
 
 * ``idle``: no sample yet; nothing is sent.
 * ``control``: a fresh, finite sample: the controller's command.
-* ``failsafe``: the sample is non-finite, or no sample arrived for
+* ``failsafe``: the sample is non-finite or outside the plausible band
+  [``min_valid_altitude_m``, ``max_valid_altitude_m``] (a sensor glitch, not
+  a place the vehicle can be: it is not flown on), or no sample arrived for
   ``altitude_timeout_s``: every rotor gets ``hover - failsafe_margin_rad_s``
   (clamped to the rotor limits), a slow descent that the ground ends. The
   controller's history is reset on entry, so the first fresh sample after
@@ -53,9 +55,20 @@ class ControllerSettings:
     watchdog_rate_hz: float = param(50.0, unit="Hz", doc="staleness check, and failsafe command "
                                     "rate while the altitude is stale", low=1.0, high=1000.0)
     publish_state: bool = param(True, unit="-", doc="publish controller_state with every command")
+    min_valid_altitude_m: float = param(-1.0, unit="m", doc="altitude samples below this are "
+                                        "implausible (failsafe, not flown on); the ground is 0",
+                                        low=-1e4, high=1e4)
+    max_valid_altitude_m: float = param(1000.0, unit="m", doc="altitude samples above this are "
+                                        "implausible (failsafe, not flown on)", low=-1e4, high=1e5)
 
     def __post_init__(self) -> None:
         validate(self)
+        if not self.min_valid_altitude_m < 0.0 <= self.max_altitude_m < self.max_valid_altitude_m:
+            raise ValueError(
+                f"parameters 'min_valid_altitude_m' = {self.min_valid_altitude_m!r}, "
+                f"'max_altitude_m' = {self.max_altitude_m!r}, 'max_valid_altitude_m' = "
+                f"{self.max_valid_altitude_m!r}: need min_valid_altitude_m < 0 (the ground) and "
+                "max_altitude_m < max_valid_altitude_m (every setpoint a plausible altitude)")
         if self.target_altitude_m > self.max_altitude_m:
             raise ValueError(f"parameter 'target_altitude_m' = {self.target_altitude_m!r} is above "
                              f"'max_altitude_m' = {self.max_altitude_m!r}")
@@ -125,6 +138,10 @@ class AltitudeSupervisor:
         if not (math.isfinite(stamp_s) and math.isfinite(altitude_m)):
             return self._enter("failsafe", f"non-finite altitude sample ({altitude_m!r} m at "
                                            f"stamp {stamp_s!r} s)")
+        lo, hi = self.settings.min_valid_altitude_m, self.settings.max_valid_altitude_m
+        if not lo <= altitude_m <= hi:
+            return self._enter("failsafe", f"implausible altitude {altitude_m:g} m, outside "
+                                           f"[{lo:g}, {hi:g}] m (min/max_valid_altitude_m)")
         self._last_fresh_s = now_s
         self.last_altitude_m = float(altitude_m)
         out = self.controller.update(stamp_s, altitude_m, self.setpoint_m)
