@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Optional, Sequence
 
 import yaml
 
@@ -86,6 +86,10 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--plot", action="store_true", help="write the Figure 8 style PNG")
     ap.add_argument("--headless", action="store_true", help="fly on the cores in this process, no DDS")
     ap.add_argument("--params-file", type=Path, help="parameter YAML (default: config/hover.yaml)")
+    ap.add_argument("--controller-params", type=Path, action="append", default=[], metavar="YAML",
+                    help="a second params file for controller_node only, e.g. "
+                         "config/fuzzy_pd_tuned.yaml (repeatable; the scenario still picks "
+                         "the controller and the setpoint)")
     ap.add_argument("--out", type=Path, help="output folder (default: runs/<scenario>-<time>)")
     ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
     args = ap.parse_args(argv)
@@ -119,9 +123,20 @@ def _vehicle_params(params_file: Path) -> QuadParams:
     return spec.from_mapping(QuadParams, {k: v for k, v in section.items() if k in names})
 
 
-def _controller_section(params_file: Path) -> dict:
-    data = yaml.safe_load(params_file.read_text()) or {}
-    return (data.get("/**/controller_node") or {}).get("ros__parameters", {})
+def _controller_section(params_file: Path, extra: Sequence[Path] = ()) -> dict:
+    """controller_node's parameters of ``params_file`` with each ``extra``
+    file's on top (its gain groups, e.g. ``fuzzy_pd``, merged key by key, as
+    rcl merges a second --params-file)."""
+    merged: dict = {}
+    for path in (params_file, *extra):
+        data = yaml.safe_load(Path(path).read_text()) or {}
+        section = (data.get("/**/controller_node") or {}).get("ros__parameters", {})
+        for key, value in section.items():
+            if isinstance(value, dict) and isinstance(merged.get(key), dict):
+                merged[key] = {**merged[key], **value}
+            else:
+                merged[key] = value
+    return merged
 
 
 def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
@@ -231,8 +246,11 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                 exe = shutil.which(node)
                 if exe is None:
                     raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
-                cmd = [exe, "--ros-args", "--params-file", str(params_file),
-                       "--params-file", str(overrides)]
+                cmd = [exe, "--ros-args", "--params-file", str(params_file)]
+                if node == "controller_node":
+                    for extra in args.controller_params:
+                        cmd += ["--params-file", str(extra)]
+                cmd += ["--params-file", str(overrides)]
                 if ns:  # each vehicle its own topics, and its own sim clock
                     cmd += ["-r", f"__ns:=/{ns}", "-r", f"{topics.CLOCK}:=/{ns}{topics.CLOCK}"]
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
@@ -378,14 +396,18 @@ def main(argv: Optional[list[str]] = None) -> int:
                 say(f"--duration {args.duration:g} s ends before the gust at "
                     f"{full.gust.start_s:g} s: flying without the gust")
         quad = _vehicle_params(params_file)
-    except (OSError, ValueError) as exc:
+        gains = _controller_section(params_file, args.controller_params)
+        if args.controller_params:   # refused here as the node would refuse it at start-up
+            for kind in CONTROLLER_KINDS:
+                make_controller(kind, gains.get(kind, {}), quad)
+            say("controller_node also reads " + ", ".join(map(str, args.controller_params)))
+    except (OSError, ValueError, yaml.YAMLError) as exc:
         print(f"[hover_bringup] error: {exc}", file=sys.stderr)
         return 2
     kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
     out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     out_dir.mkdir(parents=True, exist_ok=True)
     namespaces = [f"quad{i + 1}" for i in range(args.vehicles)] if args.vehicles > 1 else [args.namespace]
-    gains = _controller_section(params_file)
     say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
     traces: dict[str, Trace] = {}
     try:
