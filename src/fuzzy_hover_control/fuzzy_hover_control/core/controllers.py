@@ -159,7 +159,7 @@ class FuzzyPDParams:
         for name in ("disturbance_feedforward", "authority_scheduling"):
             if getattr(self, name) and self.observer_bandwidth_rad_s <= 0.0:
                 raise ValueError(f"parameter '{name}' = true needs the observer: set "
-                                 "'observer_bandwidth_rad_s' > 0 (e.g. 20.0)")
+                                 "'observer_bandwidth_rad_s' > 0 (e.g. 10.0, the tuned preset's)")
         _check_points("error_points_m", self.error_points_m, self.error_range_m)
         _check_points("p_output_points_rad_s", self.p_output_points_rad_s,
                       self.p_output_range_rad_s)
@@ -292,7 +292,7 @@ class FuzzyPD(_AltitudeController):
 
     def reset(self) -> None:
         super().reset()
-        if getattr(self, "observer", None) is not None:
+        if self.observer is not None:
             self.observer.reset()
 
     def _estimate(self, t_s, altitude_m):
