@@ -1,7 +1,7 @@
 """Cost of one 2 ms QuadSim.step, airborne (pure Python)."""
 import timeit
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.dynamics import QuadSim, _rk4, model_constants
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.physics.dynamics import QuadSim, _rk4, model_constants
 for tau in (0.0, 0.02):
     p = QuadParams(motor_time_constant_s=tau); w = hover_rotor_speed_rad_s(p)
     sim = QuadSim(p)

@@ -111,7 +111,7 @@ def _fuzzylite(rin, rout, height: bool):
 
 def run() -> dict:
     add_peers_to_path()
-    from fuzzy_hover_control.core.controllers import make_controller
+    from fuzzy_hover_control.flight.controllers import make_controller
     es, eds = _inputs(P_IN), _inputs(D_IN)
     res = {"inputs": N_INPUTS, "skfuzzy_universe_points": SKF_POINTS}
     peers = {"skfuzzy": (_skfuzzy(P_IN, P_OUT), _skfuzzy(D_IN, D_OUT))}

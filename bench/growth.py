@@ -9,9 +9,9 @@ from common import BENCH, CONFIG, log
 
 
 def headless_curve(durations) -> list[dict]:
-    from fuzzy_hover_control.core.controllers import make_controller
-    from fuzzy_hover_control.core.headless import fly
-    from fuzzy_hover_control.core.scenario import load_scenario
+    from fuzzy_hover_control.flight.controllers import make_controller
+    from fuzzy_hover_control.mission.headless import fly
+    from fuzzy_hover_control.mission.scenario import load_scenario
     base = load_scenario("hover_8m_gust", CONFIG / "scenarios")
     rows = []
     for d in durations:

@@ -1,6 +1,6 @@
 """Item 3: headless closed loop (QuadSim + fuzzy PD) against RotorPy, same step, same machine.
 
-Ours: fuzzy_hover_control.core.headless.fly, the step_1m scenario (1 m climb
+Ours: fuzzy_hover_control.mission.headless.fly, the step_1m scenario (1 m climb
 then hover) with make_controller('fuzzy_pd'), dt = 2 ms; best of a few runs.
 RotorPy: Multirotor (its default crazyflie parameters, scipy RK45 per step)
 + SE3Control + HoverTraj, 500 Hz, a plain step loop (no plotting/logging);
@@ -19,9 +19,9 @@ from common import CONFIG, log, peers_env
 
 
 def ours(sim_s: float, repeat: int = 3) -> dict:
-    from fuzzy_hover_control.core.controllers import make_controller
-    from fuzzy_hover_control.core.headless import fly
-    from fuzzy_hover_control.core.scenario import load_scenario
+    from fuzzy_hover_control.flight.controllers import make_controller
+    from fuzzy_hover_control.mission.headless import fly
+    from fuzzy_hover_control.mission.scenario import load_scenario
     sc = dataclasses.replace(load_scenario("step_1m", CONFIG / "scenarios"), duration_s=sim_s)
     walls = []
     for _ in range(repeat):
@@ -88,11 +88,11 @@ if __name__ == "__main__":
 def breakdown(n: int = 5000) -> dict:
     """Per-step cost of the parts of fly's loop [us]: dynamics step, controller, wind, the rest."""
     import timeit
-    from fuzzy_hover_control.core.controllers import make_controller
-    from fuzzy_hover_control.core.headless import scenario_wind
-    from fuzzy_hover_control.core.scenario import load_scenario
-    from quad_sim.core.dynamics import QuadSim
-    from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+    from fuzzy_hover_control.flight.controllers import make_controller
+    from fuzzy_hover_control.mission.headless import scenario_wind
+    from fuzzy_hover_control.mission.scenario import load_scenario
+    from quad_sim.physics.dynamics import QuadSim
+    from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
     q = QuadParams()
     w = hover_rotor_speed_rad_s(q)
     sim = QuadSim(q)

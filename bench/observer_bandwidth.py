@@ -18,12 +18,14 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzy_hover_control.core import batch, robustness
-from fuzzy_hover_control.core.controllers import FuzzyPD
-from fuzzy_hover_control.core.headless import evaluate, fly
-from fuzzy_hover_control.core.report import time_optimal_bound_s
-from fuzzy_hover_control.core.scenario import Scenario, load_scenario
-from fuzzy_hover_control.core.tuning import load_tuned
+from fuzzy_hover_control.mission import robustness
+from fuzzy_hover_control.mission.fleet import Perturbations, simulate
+from fuzzy_hover_control.flight.batch_controllers import BatchFuzzyPD
+from fuzzy_hover_control.flight.controllers import FuzzyPD
+from fuzzy_hover_control.mission.headless import evaluate, fly
+from fuzzy_hover_control.mission.report import time_optimal_bound_s
+from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
+from fuzzy_hover_control.mission.tuning import load_tuned
 
 ROOT = Path(__file__).resolve().parents[1]
 BANDWIDTHS_RAD_S = (5.0, 10.0, 20.0, 40.0)
@@ -34,9 +36,9 @@ def command_noise_rad_s(params) -> float:
     hold = Scenario(name="hold", duration_s=10.0, initial_position_m=(0.0, 0.0, 8.0),
                     setpoint_m=8.0, gust=None)
     n = 4
-    pert = batch.Perturbations(mass_scale=np.full(n, 0.82), thrust_scale=np.full(n, 1.08),
+    pert = Perturbations(mass_scale=np.full(n, 0.82), thrust_scale=np.full(n, 1.08),
                                noise_std_m=np.full(n, 0.005))
-    tr = batch.simulate(hold, batch.BatchFuzzyPD(n, params), perturb=pert, seed=3)
+    tr = simulate(hold, BatchFuzzyPD(n, params), perturb=pert, seed=3)
     return float(tr.command_rad_s[2500:].std(axis=0).mean())
 
 

@@ -8,7 +8,7 @@ in a domain of its own. Per vehicle the periodic windows after the first
 vehicles, and the machine's CPU busy share over the run (/proc/stat).
 "Holds 500 Hz" = every kept window within 0.5 % of 500 Hz.
 
-Batch: ``fuzzy_hover_control.core.batch`` is being written by another
+Batch: ``fuzzy_hover_control.mission.fleet`` is being written by another
 engineer; if it exposes ``throughput(n, sim_seconds)`` its vehicle-sim-seconds
 per wall second are measured, else the row is "pending".
 """
@@ -76,9 +76,9 @@ def vehicles(n: int, duration_s: float, dom: Domain, tmp: Path) -> dict:
 
 def batch(ns=(1, 10, 100, 1000), sim_seconds: float = 2.0) -> dict:
     try:
-        mod = importlib.import_module("fuzzy_hover_control.core.batch")
+        mod = importlib.import_module("fuzzy_hover_control.mission.fleet")
     except ImportError as exc:
-        return {"status": "pending", "note": f"fuzzy_hover_control.core.batch not present yet ({exc})"}
+        return {"status": "pending", "note": f"fuzzy_hover_control.mission.fleet not present yet ({exc})"}
     fn = getattr(mod, "throughput", None)
     if fn is None:
         return {"status": "pending",

@@ -47,7 +47,7 @@ def _wait_for_line(proc: subprocess.Popen, text: str, timeout_s: float) -> list[
 def test_lockstep_run_equals_headless_and_its_recording_is_complete(ros, tmp_path):
     """Same scenario, same code: the lockstep trace over DDS is the headless one,
     sample for sample, and the MCAP file holds every topic with every sample."""
-    from fuzzy_hover_control.recorder import VEHICLE_TOPICS, read_messages
+    from fuzzy_hover_control.mission.recorder import VEHICLE_TOPICS, read_messages
 
     duration = 3.0
     ros_dir, hl_dir = tmp_path / "lockstep", tmp_path / "headless"

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from fuzzy_hover_control.core.calibration import gust_peak_m
-from fuzzy_hover_control.core.registry import SECTIONS
-from fuzzy_hover_control.core.scenario import load_scenario
-from quad_sim.core import spec
+from fuzzy_hover_control.mission.calibration import gust_peak_m
+from fuzzy_hover_control.mission.registry import SECTIONS
+from fuzzy_hover_control.mission.scenario import load_scenario
+from quad_sim import spec
 
 CONFIG = Path(__file__).resolve().parent.parent / "config"
 

@@ -17,10 +17,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fuzzy_hover_control.core.controllers import make_controller
+from fuzzy_hover_control.flight.controllers import make_controller
 from hover_msgs.msg import Altitude, ControllerState
-from quad_sim.core.dynamics import QuadSim
-from quad_sim.core.params import QuadParams
+from quad_sim.physics.dynamics import QuadSim
+from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
 
 P = QuadParams()
@@ -171,7 +171,7 @@ def test_gust_called_for_pushes_the_hovering_vehicle_and_it_recovers(ros, hover_
     import numpy as np
     from geometry_msgs.msg import Vector3Stamped
 
-    from fuzzy_hover_control.core.metrics import disturbance_metrics
+    from fuzzy_hover_control.mission.metrics import disturbance_metrics
     from hover_msgs.srv import TriggerGust
 
     ctl_params = _override(tmp_path, "ctl", "/**/controller_node", target_altitude_m=2.0)

@@ -14,9 +14,9 @@ import math
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core import compare
-from fuzzy_hover_control.core.controllers import make_controller
-from fuzzy_hover_control.core.headless import fly
+from fuzzy_hover_control.mission import compare
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission.headless import fly
 
 CASES = tuple(c for c in compare.CASES
               if c[0] in ("fuzzy_pd (height, default)", "pd loop_shaping", "pd corke", "pid"))
@@ -69,8 +69,8 @@ def test_shortened_mission_drops_a_gust_it_no_longer_reaches(tmp_path, capsys):
     not refused; cut to 20 s it stays. The headless bring-up flies the 10 s."""
     from pathlib import Path
 
-    from fuzzy_hover_control import bringup
-    from fuzzy_hover_control.core.scenario import load_scenario
+    from fuzzy_hover_control.cli import bringup
+    from fuzzy_hover_control.mission.scenario import load_scenario
     sc = load_scenario("hover_8m_gust", Path(__file__).resolve().parents[3] / "config" / "scenarios")
     assert sc.with_duration(10.0).gust is None and sc.with_duration(10.0).duration_s == 10.0
     assert sc.with_duration(20.0).gust == sc.gust

@@ -23,7 +23,7 @@ from std_msgs.msg import Float64
 
 from builtin_interfaces.msg import Time
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.ros import topics
 
 pytestmark = pytest.mark.dds

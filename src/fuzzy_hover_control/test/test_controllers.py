@@ -7,12 +7,12 @@ import math
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core.controllers import (PD, PID, ControlOutput, FuzzyPD,
+from fuzzy_hover_control.flight.controllers import (PD, PID, ControlOutput, FuzzyPD,
                                                   FuzzyPDParams, PDParams, PIDParams,
                                                   make_controller)
-from fuzzy_hover_control.core.compare import DT_S, step_scenario
-from fuzzy_hover_control.core.derivative import RateEstimator
-from fuzzy_hover_control.core.headless import evaluate, fly
+from fuzzy_hover_control.mission.compare import DT_S, step_scenario
+from fuzzy_hover_control.flight.derivative import RateEstimator
+from fuzzy_hover_control.mission.headless import evaluate, fly
 
 M, B, G = 4.0, 1.2953e-5, 9.81  # kg, N s^2, m/s^2
 
@@ -155,7 +155,7 @@ def test_five_set_height_map_is_piecewise_linear_through_the_points():
     map runs through (p0, (q0 - S)/2), (p1, q1), (p2, q2), (p3, q3),
     (p4, (q4 + S)/2), linear in between and flat outside [p0, p4]."""
     import numpy as np
-    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    from fuzzy_hover_control.flight.controllers import build_fuzzy_parts
     fp, _ = build_fuzzy_parts(FuzzyPDParams(**FIVE))
     assert [s.name for s in fp.input_sets] == ["NB", "NS", "Z", "PS", "PB"]
     xp = [-4.0, -1.0, 0.0, 0.5, 3.0]
@@ -170,7 +170,7 @@ def test_five_set_height_map_is_piecewise_linear_through_the_points():
 
 def test_five_set_symmetric_map_is_odd_and_concave_on_each_side():
     import numpy as np
-    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    from fuzzy_hover_control.flight.controllers import build_fuzzy_parts
     p = FuzzyPDParams(error_range_m=4.0, error_points_m=(-4.0, -0.5, 0.0, 0.5, 4.0),
                       p_output_range_rad_s=250.0,
                       p_output_points_rad_s=(-250.0, -150.0, 0.0, 150.0, 250.0),
@@ -187,7 +187,7 @@ def test_five_set_symmetric_map_is_odd_and_concave_on_each_side():
 
 
 def test_paper_defaults_unchanged_by_five_set_support():
-    from fuzzy_hover_control.core.controllers import build_fuzzy_parts
+    from fuzzy_hover_control.flight.controllers import build_fuzzy_parts
     fp, fd = build_fuzzy_parts(FuzzyPDParams())
     assert [s.name for s in fp.input_sets] == ["NS", "Z", "PS"]
     assert fp(7.5) == pytest.approx(500.0) and fd(-2.5) == pytest.approx(-250.0)

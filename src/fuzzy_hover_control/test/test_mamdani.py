@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core.controllers import FuzzyPDParams, build_fuzzy_parts
-from fuzzy_hover_control.core.mamdani import (PAPER_RULES, SisoMamdani, clip_polygon, envelope,
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams, build_fuzzy_parts
+from fuzzy_hover_control.fuzzy.mamdani import (PAPER_RULES, SisoMamdani, clip_polygon, envelope,
                                               integrate)
-from fuzzy_hover_control.core.membership import DownLinear, Trapezoid, Triangle, UpLinear
+from fuzzy_hover_control.fuzzy.membership import DownLinear, Trapezoid, Triangle, UpLinear
 
 
 def unit_sets():

@@ -5,7 +5,7 @@ import math
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core.membership import (DownLinear, Trapezoid, Triangle, UpLinear,
+from fuzzy_hover_control.fuzzy.membership import (DownLinear, Trapezoid, Triangle, UpLinear,
                                                  make_set)
 
 

@@ -1,4 +1,4 @@
-"""Tests of the ROS-free metrics core (fuzzy_hover_control.core.metrics)."""
+"""Tests of the ROS-free metrics core (fuzzy_hover_control.mission.metrics)."""
 
 import math
 
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core.metrics import (
+from fuzzy_hover_control.mission.metrics import (
     DisturbanceMetrics, StepMetrics, disturbance_metrics, step_metrics, time_optimal_climb_s)
 
 TAU = 0.7  # [s]

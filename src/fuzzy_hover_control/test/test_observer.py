@@ -1,4 +1,4 @@
-"""The vertical-channel observer (core/observer.py) and the fuzzy PD options
+"""The vertical-channel observer (flight/observer.py) and the fuzzy PD options
 built on it: disturbance feed-forward and authority scheduling (no ROS)."""
 
 import dataclasses
@@ -9,13 +9,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core import batch
-from fuzzy_hover_control.core.controllers import (AUTHORITY_SCALE_LIMITS, FuzzyPD,
+from fuzzy_hover_control.mission.fleet import Perturbations, simulate
+from fuzzy_hover_control.flight.batch_controllers import BatchFuzzyPD
+from fuzzy_hover_control.flight.observer import BatchObserver
+from fuzzy_hover_control.flight.controllers import (AUTHORITY_SCALE_LIMITS, FuzzyPD,
                                                   FuzzyPDParams, braking_authority)
-from fuzzy_hover_control.core.headless import SensorDelay, evaluate, fly
-from fuzzy_hover_control.core.observer import AltitudeObserver, observer_gains
-from fuzzy_hover_control.core.scenario import load_scenario
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from fuzzy_hover_control.mission.headless import SensorDelay, evaluate, fly
+from fuzzy_hover_control.flight.observer import AltitudeObserver, observer_gains
+from fuzzy_hover_control.mission.scenario import load_scenario
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 SCENARIOS = Path(__file__).resolve().parents[3] / "config" / "scenarios"
 Q = QuadParams()
@@ -206,10 +208,10 @@ def test_batch_observer_equals_scalar(opts):
     perturbed, one with a 3-step delay): each column equals its scalar run."""
     sc = load_scenario("hover_8m_gust", SCENARIOS)
     p = FuzzyPDParams(**opts)
-    pert = batch.Perturbations(mass_scale=np.array([1.0, 1.12, 1.0]),
+    pert = Perturbations(mass_scale=np.array([1.0, 1.12, 1.0]),
                                thrust_scale=np.array([1.0, 0.95, 1.0]),
                                delay_steps=np.array([0, 0, 3]))
-    tr = batch.simulate(sc, batch.BatchFuzzyPD(3, p), perturb=pert)
+    tr = simulate(sc, BatchFuzzyPD(3, p), perturb=pert)
     for i, (m, b, d) in enumerate(zip(pert.mass_scale, pert.thrust_scale, pert.delay_steps)):
         true = dataclasses.replace(Q, mass_kg=Q.mass_kg * m,
                                    thrust_coeff_n_s2=Q.thrust_coeff_n_s2 * b)
@@ -225,7 +227,7 @@ def test_batch_observer_equals_scalar_on_every_kind_of_stamp():
            (0.004, 9.0, 800.0), (0.003, 9.0, 870.0), (0.006, 1.004, 1000.0),
            (1.5, 3.0, 870.0), (1.502, 3.01, 700.0), (1.52, 3.02, 870.0)]
     ref = AltitudeObserver(20.0, Q)
-    bat = batch.BatchObserver(2, 20.0, Q)
+    bat = BatchObserver(2, 20.0, Q)
     for t, z, w in seq:
         zr, vr, dr = ref.update(t, z)
         zb, vb = bat.update(np.array([t, t]), np.array([z, z]))
@@ -244,7 +246,7 @@ def test_rotor_minimum_zero_and_a_vehicle_pushed_up_gives_finite_commands():
     p = FuzzyPDParams(disturbance_feedforward=True, authority_scheduling=True,
                       observer_bandwidth_rad_s=10.0)
     c = FuzzyPD(p, q0)
-    bc = batch.BatchFuzzyPD(1, p, q0)
+    bc = BatchFuzzyPD(1, p, q0)
     rng = np.random.default_rng(2)
     zero_hover = 0
     for k in range(10000):
@@ -259,4 +261,4 @@ def test_rotor_minimum_zero_and_a_vehicle_pushed_up_gives_finite_commands():
 
 def test_batch_refuses_mixed_structures():
     with pytest.raises(ValueError, match="observer_bandwidth_rad_s"):
-        batch.BatchFuzzyPD(2, [FuzzyPDParams(), FuzzyPDParams(**OBS)])
+        BatchFuzzyPD(2, [FuzzyPDParams(), FuzzyPDParams(**OBS)])

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzy_hover_control.core import robustness, tuning
+from fuzzy_hover_control.mission import robustness, tuning
 
 TUNED = Path(__file__).resolve().parents[3] / "config" / "fuzzy_pd_tuned.yaml"
 

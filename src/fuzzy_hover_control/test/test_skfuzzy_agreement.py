@@ -18,7 +18,7 @@ from numpy.testing import assert_allclose
 skfuzzy = pytest.importorskip("skfuzzy")
 from skfuzzy import control as ctrl  # noqa: E402
 
-from fuzzy_hover_control.core.controllers import FuzzyPDParams, build_fuzzy_parts  # noqa: E402
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams, build_fuzzy_parts  # noqa: E402
 
 
 def sk_terms(var, lo, hi, sets):

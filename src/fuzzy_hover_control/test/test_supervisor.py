@@ -5,9 +5,9 @@ import math
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control.core.controllers import make_controller
-from fuzzy_hover_control.core.supervisor import AltitudeSupervisor, ControllerSettings
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.flight.supervisor import AltitudeSupervisor, ControllerSettings
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 QUAD = QuadParams()
 HOVER = hover_rotor_speed_rad_s(QUAD)  # 870.26 rad/s

@@ -7,12 +7,12 @@ from pathlib import Path
 import pytest
 from numpy.testing import assert_allclose
 
-from fuzzy_hover_control import tune
-from fuzzy_hover_control.core import tuning
-from fuzzy_hover_control.core.controllers import FuzzyPDParams, make_controller
-from fuzzy_hover_control.core.headless import evaluate, fly
-from fuzzy_hover_control.core.report import time_optimal_bound_s
-from fuzzy_hover_control.core.scenario import Scenario, load_scenario
+from fuzzy_hover_control.cli import tune
+from fuzzy_hover_control.mission import tuning
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams, make_controller
+from fuzzy_hover_control.mission.headless import evaluate, fly
+from fuzzy_hover_control.mission.report import time_optimal_bound_s
+from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[3]
 TUNED = ROOT / "config" / "fuzzy_pd_tuned.yaml"

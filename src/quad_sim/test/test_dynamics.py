@@ -9,9 +9,9 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from quad_sim.core import frames
-from quad_sim.core.dynamics import QuadSim, derivatives, rk4_step
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.physics import frames
+from quad_sim.physics.dynamics import QuadSim, derivatives, rk4_step
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 P = QuadParams()
 WH = hover_rotor_speed_rad_s(P)
@@ -389,7 +389,7 @@ def test_bad_quaternion_raises():
 
 
 def test_batch_derivatives_equal_scalar():
-    from quad_sim.core.dynamics import derivatives_batch
+    from quad_sim.physics.batch import derivatives_batch
     rng = np.random.default_rng(1)
     n = 16
     states = rng.normal(scale=0.5, size=(n, 12))

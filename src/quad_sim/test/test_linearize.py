@@ -7,12 +7,12 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
-from quad_sim.core.dynamics import derivatives
-from quad_sim.core.linearize import (altitude_input_gain, altitude_state_space,
+from quad_sim.physics.dynamics import derivatives
+from quad_sim.physics.linearize import (altitude_input_gain, altitude_state_space,
                                      altitude_transfer_function, analytic_jacobians,
                                      hover_input, hover_state, numerical_jacobians,
                                      output_matrices)
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 P = QuadParams()
 

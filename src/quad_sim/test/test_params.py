@@ -6,8 +6,8 @@ import math
 import pytest
 from numpy.testing import assert_allclose
 
-from quad_sim.core import spec
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim import spec
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 
 def test_defaults_are_table_1():

@@ -1,11 +1,11 @@
-"""Tests of the sim node's ROS-free runtime (quad_sim.core.runtime)."""
+"""Tests of the sim node's ROS-free runtime (quad_sim.runtime)."""
 
 import dataclasses
 import math
 
 import pytest
 
-from quad_sim.core.runtime import (CALM, STALE_POLICIES, TIME_MODES, AnswerWait, CommandGate,
+from quad_sim.runtime import (CALM, STALE_POLICIES, TIME_MODES, AnswerWait, CommandGate,
                                    PeriodStats, SimSettings, WaitAction, WindGate)
 
 HOVER, MIN = 870.26, 700.0

@@ -25,7 +25,7 @@ from rclpy.parameter import Parameter, parameter_value_to_python
 
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from hover_msgs.msg import Altitude, MotorSpeeds
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
 from rosgraph_msgs.msg import Clock
 

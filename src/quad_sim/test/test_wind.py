@@ -1,4 +1,4 @@
-"""Tests of the ROS-free wind core (quad_sim.core.wind)."""
+"""Tests of the ROS-free wind core (quad_sim.wind)."""
 
 import dataclasses
 import math
@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy.integrate import quad
 
-from quad_sim.core.spec import specs
-from quad_sim.core.wind import (
+from quad_sim.spec import specs
+from quad_sim.wind import (
     GUST_SHAPES, ConstantGust, GustLimits, GustRequestError, OneMinusCosineGust, Turbulence,
     WindField, describe, make_gust)
 

@@ -7,7 +7,7 @@ altitude sample, and ``controller_state`` (hover_msgs/ControllerState) with
 it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
 ``pid``; their sets and gains live under ``fuzzy_pd.*``, ``pd.*``,
 ``pid.*``. The failsafe (stale or non-finite altitude) is described in
-:mod:`fuzzy_hover_control.core.supervisor`.
+:mod:`fuzzy_hover_control.flight.supervisor`.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
-from fuzzy_hover_control.core.controllers import (FuzzyPDParams, PDParams, PIDParams,
+from fuzzy_hover_control.flight.controllers import (FuzzyPDParams, PDParams, PIDParams,
                                                   make_controller)
-from fuzzy_hover_control.core.supervisor import AltitudeSupervisor, ControllerSettings, Decision
+from fuzzy_hover_control.flight.supervisor import AltitudeSupervisor, ControllerSettings, Decision
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_s
 from quad_sim.ros.params import SpecParameters

@@ -21,9 +21,9 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hover_msgs.srv import TriggerGust
-from quad_sim.core import spec
-from quad_sim.core.params import QuadParams
-from quad_sim.core.wind import (DisturbanceSettings, GustLimits, GustRequestError, WindField,
+from quad_sim import spec
+from quad_sim.vehicle import QuadParams
+from quad_sim.wind import (DisturbanceSettings, GustLimits, GustRequestError, WindField,
                                 describe, make_gust)
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns

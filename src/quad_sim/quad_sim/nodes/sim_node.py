@@ -41,10 +41,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from hover_msgs.msg import Altitude, MotorSpeeds
-from quad_sim.core.dynamics import QuadSim
-from quad_sim.core.frames import rotate_world_to_body
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.runtime import AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
+from quad_sim.physics.dynamics import QuadSim
+from quad_sim.physics.frames import rotate_world_to_body
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.runtime import AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
 from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
 from quad_sim.ros.params import SpecParameters

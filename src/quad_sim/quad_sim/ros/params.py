@@ -1,7 +1,7 @@
 """ROS parameters declared from the cores' parameter specs.
 
 Every parameter dataclass of a core (fields made with
-:func:`quad_sim.core.spec.param`) becomes a set of ROS parameters with a
+:func:`quad_sim.spec.param`) becomes a set of ROS parameters with a
 descriptor that carries its description, unit and range, so
 ``ros2 param describe`` shows what the code checks. Values arriving from a
 params file or ``ros2 param set`` are checked by the dataclass itself, so the
@@ -19,7 +19,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange,
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from quad_sim.core import spec
+from quad_sim import spec
 
 T = TypeVar("T")
 

@@ -51,11 +51,12 @@ from typing import Callable, Mapping, Optional
 
 import numpy as np
 
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
-from .batch import Perturbations, batch_controller, metrics_of, saturation_switches, simulate
-from .controllers import FuzzyPDParams
-from .scenario import GustSpec, Scenario
+from fuzzy_hover_control.flight.batch_controllers import batch_controller
+from fuzzy_hover_control.mission.fleet import Perturbations, metrics_of, saturation_switches, simulate
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams
+from fuzzy_hover_control.mission.scenario import GustSpec, Scenario
 
 __all__ = ["RANGES", "draw", "sweep", "summarize", "default_scenario", "controllers",
            "report", "OSCILLATION_SWITCHES", "criterion", "feasible", "draw_stats"]
@@ -182,11 +183,11 @@ PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=10.0,
 
 def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, object]]:
     """Label -> (kind, params) of the swept controllers."""
-    from .controllers import PDParams, PIDParams
+    from fuzzy_hover_control.flight.controllers import PDParams, PIDParams
     out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
            "fuzzy_pd (paper sets + observer)": ("fuzzy_pd", PAPER_SETS_WITH_OBSERVER)}
     if tuned_path is not None and Path(tuned_path).is_file():
-        from .tuning import load_tuned
+        from fuzzy_hover_control.mission.tuning import load_tuned
         out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_tuned(tuned_path))
     out["pd (loop shaping)"] = ("pd", PDParams())
     out["pid"] = ("pid", PIDParams())

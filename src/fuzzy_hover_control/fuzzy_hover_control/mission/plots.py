@@ -19,10 +19,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import signal  # noqa: E402
 
-from quad_sim.core.params import QuadParams  # noqa: E402
+from quad_sim.vehicle import QuadParams  # noqa: E402
 
-from .headless import Trace  # noqa: E402
-from .scenario import Scenario  # noqa: E402
+from fuzzy_hover_control.mission.headless import Trace  # noqa: E402
+from fuzzy_hover_control.mission.scenario import Scenario  # noqa: E402
 
 
 def plot_mission(runs: Mapping[str, Trace], scenario: Scenario, path: Path,
@@ -61,7 +61,7 @@ def plot_mission(runs: Mapping[str, Trace], scenario: Scenario, path: Path,
 def plot_linear_analysis(path: Path, quad: Optional[QuadParams] = None,
                          kp_rad_s_per_m: float = 66.7, kd_rad_per_m: float = 100.0) -> Path:
     """Root locus and unit-step response of P and PD on G(s) = 4 nu / s^2."""
-    from .controllers import altitude_gain
+    from fuzzy_hover_control.flight.controllers import altitude_gain
 
     k = altitude_gain(quad if quad is not None else QuadParams())  # 4 nu [m/s^2 per rad/s]
     gains = np.linspace(0.0, 2.0 * kp_rad_s_per_m, 400)

@@ -30,10 +30,10 @@ import dataclasses
 import math
 from typing import NamedTuple, Optional
 
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.spec import param, validate
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.spec import param, validate
 
-from .controllers import CONTROLLER_KINDS, ControlOutput
+from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, ControlOutput
 
 MODES = ("idle", "control", "failsafe")
 

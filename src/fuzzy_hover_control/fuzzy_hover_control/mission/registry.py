@@ -7,13 +7,13 @@ Each node declares the same groups in its own constructor.
 
 from __future__ import annotations
 
-from quad_sim.core import spec
-from quad_sim.core.params import QuadParams
-from quad_sim.core.runtime import SimSettings
-from quad_sim.core.wind import DisturbanceSettings, GustLimits
+from quad_sim import spec
+from quad_sim.vehicle import QuadParams
+from quad_sim.runtime import SimSettings
+from quad_sim.wind import DisturbanceSettings, GustLimits
 
-from .controllers import FuzzyPDParams, PDParams, PIDParams
-from .supervisor import ControllerSettings
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams, PDParams, PIDParams
+from fuzzy_hover_control.flight.supervisor import ControllerSettings
 
 #: YAML section -> [(spec class, parameter prefix)]
 SECTIONS = {

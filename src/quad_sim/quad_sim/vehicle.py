@@ -1,7 +1,7 @@
 """Physical parameters of the simulated quadrotor (ROS-free).
 
 :class:`QuadParams` is the single declaration of every vehicle parameter:
-default, SI unit, meaning and allowed range (via :func:`quad_sim.core.spec.param`).
+default, SI unit, meaning and allowed range (via :func:`quad_sim.spec.param`).
 The ROS layer declares its parameters from these specs.
 
 Which values and why
@@ -55,10 +55,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
-from quad_sim.core.spec import param, validate
+from quad_sim.spec import param, validate
 
-__all__ = ["QuadParams", "hover_rotor_speed_rad_s"]
+__all__ = ["QuadParams", "hover_rotor_speed_rad_s", "VehicleConstants", "vehicle_constants"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -152,3 +153,31 @@ def hover_rotor_speed_rad_s(p: QuadParams) -> float:
     sqrt(m g / (4 b)): 870.26 rad/s with Table 1 (861 with Corke's b).
     """
     return math.sqrt(p.mass_kg * p.gravity_m_s2 / (4.0 * p.thrust_coeff_n_s2))
+
+
+class VehicleConstants(NamedTuple):
+    """The vehicle's constants as the equations of motion use them, computed
+    once per parameter set (the physics unpacks them in this order; a
+    model-based controller reads them by name)."""
+
+    gravity_m_s2: float             # g [m/s^2]
+    thrust_per_mass: float          # b / m [m/s^2 per (rad/s)^2]
+    roll_per_speed_sq: float        # d b / Ix [1/(s^2 (rad/s)^2)]
+    pitch_per_speed_sq: float       # d b / Iy [1/(s^2 (rad/s)^2)]
+    yaw_per_speed_sq: float         # k / Iz [1/(s^2 (rad/s)^2)]
+    gyro_x: float                   # (Iz - Iy) / Ix [-]
+    gyro_y: float                   # (Ix - Iz) / Iy [-]
+    gyro_z: float                   # (Iy - Ix) / Iz [-]
+    drag_xy_per_m: float            # 0.5 rho C_d A_xy / m [1/m]
+    drag_z_per_m: float             # 0.5 rho C_d A_z / m [1/m]: vertical drag accel = k v|v|
+
+
+def vehicle_constants(p: QuadParams) -> VehicleConstants:
+    """:class:`VehicleConstants` of ``p``."""
+    m = p.mass_kg
+    ix, iy, iz = p.ixx_kg_m2, p.iyy_kg_m2, p.izz_kg_m2
+    b, d, k = p.thrust_coeff_n_s2, p.arm_length_m, p.torque_coeff_n_m_s2
+    half_rho_cd = 0.5 * p.air_density_kg_m3 * p.drag_coeff  # kg/m^3
+    return VehicleConstants(p.gravity_m_s2, b / m, d * b / ix, d * b / iy, k / iz,
+                            (iz - iy) / ix, (ix - iz) / iy, (iy - ix) / iz,
+                            half_rho_cd * p.drag_area_xy_m2 / m, half_rho_cd * p.drag_area_z_m2 / m)

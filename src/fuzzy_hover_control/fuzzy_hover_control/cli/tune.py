@@ -11,7 +11,7 @@ deterministic batched compass search in the tuning space; cost = the worst
 scenario's settling / bound plus heavy penalties for overshoot > 1 % and gust
 deviation > 0.5 m; one line per iteration; Ctrl-C keeps the best so far).
 
-``--robustness`` runs the Monte-Carlo sweep (core/robustness.py) instead.
+``--robustness`` runs the Monte-Carlo sweep (mission/robustness.py) instead.
 
 Examples::
 
@@ -31,12 +31,12 @@ import time
 from pathlib import Path
 from typing import Optional
 
-from fuzzy_hover_control.bringup import _vehicle_params, find_config_dir
-from fuzzy_hover_control.core import tuning
-from fuzzy_hover_control.core.controllers import make_controller
-from fuzzy_hover_control.core.headless import fly
-from fuzzy_hover_control.core.scenario import load_scenario
-from fuzzy_hover_control.core.tuning import scenario_cost
+from fuzzy_hover_control.cli.bringup import _vehicle_params, find_config_dir
+from fuzzy_hover_control.mission import tuning
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission.headless import fly
+from fuzzy_hover_control.mission.scenario import load_scenario
+from fuzzy_hover_control.mission.tuning import scenario_cost
 
 EXIT_INTERRUPTED = 130
 
@@ -128,9 +128,9 @@ def _metrics_lines(params, scenarios, quad) -> list[str]:
 
 def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
     """Tuned vs paper-faithful vs baselines (headless.fly), table and figures."""
-    from fuzzy_hover_control.core.headless import evaluate
-    from fuzzy_hover_control.core.plots import plot_mission
-    from fuzzy_hover_control.core.report import table
+    from fuzzy_hover_control.mission.headless import evaluate
+    from fuzzy_hover_control.mission.plots import plot_mission
+    from fuzzy_hover_control.mission.report import table
     runs = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", {}),
             "fuzzy_pd (tuned)": ("fuzzy_pd", tuning.load_tuned(tuned_path)),
             "pd (loop shaping)": ("pd", {}), "pid": ("pid", {})}
@@ -153,7 +153,7 @@ def base_structure(args):
     Raises ValueError (naming the parameter) for an inconsistent structure."""
     import dataclasses
 
-    from fuzzy_hover_control.core.controllers import FuzzyPDParams
+    from fuzzy_hover_control.flight.controllers import FuzzyPDParams
     base = tuning.load_tuned(args.start_from) if args.start_from is not None else FuzzyPDParams()
     over = {}
     if args.observer_bandwidth is not None:
@@ -225,7 +225,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     if args.compare:
         return compare(scenarios, args.tuned or args.out, quad, Path("docs"))
     if args.robustness:
-        from fuzzy_hover_control.core import robustness
+        from fuzzy_hover_control.mission import robustness
         tuned = args.tuned or args.out
         print(robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned,
                                 quad=quad, markdown=args.markdown, log=say))

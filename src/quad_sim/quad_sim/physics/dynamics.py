@@ -3,7 +3,7 @@
 Model
 -----
 State (12, core frame = Corke's: world x, y, z down; body x fwd, y right,
-z down; see :mod:`quad_sim.core.frames`)::
+z down; see :mod:`quad_sim.physics.frames`)::
 
     x = [x, y, z,            position of the centre of mass, world [m]
          phi, theta, psi,    ZYX Euler angles (roll, pitch, yaw) [rad]
@@ -62,7 +62,7 @@ wrong; this module implements the standard form:
 7. Eq. (20)-(22): p', q', r' on the right-hand sides should be p, q, r
    (as (26)-(28) write them, with x10, x11, x12).
 8. Table 1 gives b in "kg.m" and k in "kg.m^2"; the consistent units are
-   N/(rad/s)^2 and N*m/(rad/s)^2 (see :mod:`quad_sim.core.params`).
+   N/(rad/s)^2 and N*m/(rad/s)^2 (see :mod:`quad_sim.vehicle`).
 9. Additions the paper does not have: aerodynamic drag / wind force, rotor
    speed saturation, an optional first-order motor lag and ground contact.
 
@@ -104,11 +104,10 @@ from __future__ import annotations
 import math
 from typing import Optional, Sequence, Tuple
 
-from quad_sim.core import frames
-from quad_sim.core.params import QuadParams
+from quad_sim.physics import frames
+from quad_sim.vehicle import QuadParams, VehicleConstants, vehicle_constants
 
-__all__ = ["QuadSim", "derivatives", "derivatives_batch", "rk4_step", "model_constants",
-           "STATE_NAMES"]
+__all__ = ["QuadSim", "derivatives", "rk4_step", "model_constants", "STATE_NAMES"]
 
 STATE_NAMES = ("x", "y", "z", "phi", "theta", "psi", "vx", "vy", "vz", "p", "q", "r")
 """Names of the 12 core-frame state components, in order."""
@@ -120,21 +119,9 @@ _cos = math.cos
 _isfinite = math.isfinite
 
 
-def model_constants(params: QuadParams) -> Tuple[float, ...]:
-    """Constants of :func:`derivatives`, precomputed once per parameter set.
-
-    Returns the tuple (g [m/s^2], b/m [N*s^2/kg], d b/Ix, d b/Iy, k/Iz
-    [1/(s^2 (rad/s)^2) = 1/rad^2], (Iz-Iy)/Ix, (Ix-Iz)/Iy, (Iy-Ix)/Iz [-],
-    0.5 rho C_d A_xy / m, 0.5 rho C_d A_z / m [1/m]).
-    """
-    p = params
-    m = p.mass_kg
-    ix, iy, iz = p.ixx_kg_m2, p.iyy_kg_m2, p.izz_kg_m2
-    b, d, k = p.thrust_coeff_n_s2, p.arm_length_m, p.torque_coeff_n_m_s2
-    half_rho_cd = 0.5 * p.air_density_kg_m3 * p.drag_coeff  # kg/m^3
-    return (p.gravity_m_s2, b / m, d * b / ix, d * b / iy, k / iz,
-            (iz - iy) / ix, (ix - iz) / iy, (iy - ix) / iz,
-            half_rho_cd * p.drag_area_xy_m2 / m, half_rho_cd * p.drag_area_z_m2 / m)
+def model_constants(params: QuadParams) -> VehicleConstants:
+    """Constants of :func:`derivatives` (:func:`quad_sim.vehicle.vehicle_constants`)."""
+    return vehicle_constants(params)
 
 
 def _deriv(s, u, w, c) -> State:
@@ -261,7 +248,7 @@ class QuadSim:
 
     Examples
     --------
-    >>> from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+    >>> from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
     >>> p = QuadParams()
     >>> sim = QuadSim(p)
     >>> sim.reset(position_enu_m=(0.0, 0.0, 1.0))
@@ -476,55 +463,3 @@ class QuadSim:
     def is_finite(self) -> bool:
         """True if every state component and rotor speed is finite."""
         return all(_isfinite(v) for v in self._s) and all(_isfinite(v) for v in self._w)
-
-
-# --------------------------------------------------------------------- batch
-def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
-    """Vectorised :func:`derivatives` for N vehicles (numpy; free flight).
-
-    Parameters
-    ----------
-    states : array_like, shape (N, 12)
-        Core-frame states.
-    rotor_speeds_sq : array_like, shape (N, 4) or (4,)
-        Squared rotor speeds [(rad/s)^2].
-    wind_core : array_like, shape (N, 3) or (3,)
-        Wind in the core world frame [m/s].
-    params : QuadParams
-        Shared by all vehicles.
-
-    Returns
-    -------
-    ndarray, shape (N, 12)
-        State derivatives. Same equations as :func:`derivatives` (no ground
-        contact, no clamping, no motor lag: a batch simulator would add them).
-    """
-    import numpy as np  # local: the scalar step must not depend on numpy
-
-    s = np.atleast_2d(np.asarray(states, dtype=float))
-    u = np.broadcast_to(np.asarray(rotor_speeds_sq, dtype=float), (s.shape[0], 4))
-    w = np.broadcast_to(np.asarray(wind_core, dtype=float), (s.shape[0], 3))
-    if s.shape[1] != 12:
-        raise ValueError(f"states must have shape (N, 12), got {s.shape}")
-    g, b_m, dbix, dbiy, kiz, cx, cy, cz, kxy, kz = model_constants(params)
-    phi, th, psi = s[:, 3], s[:, 4], s[:, 5]
-    p, q, r = s[:, 9], s[:, 10], s[:, 11]
-    sph, cph, sth, cth, sps, cps = (np.sin(phi), np.cos(phi), np.sin(th), np.cos(th),
-                                    np.sin(psi), np.cos(psi))
-    u1, u2, u3, u4 = u[:, 0], u[:, 1], u[:, 2], u[:, 3]
-    a_t = b_m * (u1 + u2 + u3 + u4)
-    rel = w - s[:, 6:9]
-    drag = rel * np.abs(rel) * np.array([kxy, kxy, kz])
-    t = q * sph + r * cph
-    out = np.empty_like(s)
-    out[:, 0:3] = s[:, 6:9]
-    out[:, 3] = p + t * sth / cth
-    out[:, 4] = q * cph - r * sph
-    out[:, 5] = t / cth
-    out[:, 6] = drag[:, 0] - a_t * (cph * sth * cps + sph * sps)
-    out[:, 7] = drag[:, 1] - a_t * (cph * sth * sps - sph * cps)
-    out[:, 8] = drag[:, 2] + g - a_t * cph * cth
-    out[:, 9] = dbix * (u4 - u2) - cx * q * r
-    out[:, 10] = dbiy * (u1 - u3) - cy * p * r
-    out[:, 11] = kiz * (u1 - u2 + u3 - u4) - cz * p * q
-    return out

@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 from typing import Mapping, Optional
 
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 
-from .headless import RunMetrics
-from .metrics import time_optimal_climb_s
-from .scenario import Scenario
+from fuzzy_hover_control.mission.headless import RunMetrics
+from fuzzy_hover_control.mission.metrics import time_optimal_climb_s
+from fuzzy_hover_control.mission.scenario import Scenario
 
 #: (scenario, controller) -> {metric: value} as printed in the paper.
 PAPER_RESULTS = {

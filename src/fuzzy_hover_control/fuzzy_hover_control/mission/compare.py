@@ -1,6 +1,6 @@
 """Closed-loop comparison of all controllers with the paper's numbers.
 
-Run ``python -m fuzzy_hover_control.core.compare`` (needs quad_sim on the
+Run ``python -m fuzzy_hover_control.mission.compare`` (needs quad_sim on the
 path). Every controller flies two scenarios with :func:`.headless.fly` -- the
 loop the nodes run in lockstep, on the full ``QuadSim`` model at 500 Hz
 (dt 2 ms) -- a 0 -> 1 m step and a 0 -> 8 m climb from the ground, without
@@ -14,15 +14,15 @@ from __future__ import annotations
 import math
 from typing import NamedTuple, Optional
 
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 
-from .controllers import loop_shaping_gains, make_controller
-from .headless import evaluate as evaluate_run
-from .headless import fly
-from .mamdani import benchmark
-from .metrics import StepMetrics
-from .report import PAPER_RESULTS
-from .scenario import Scenario
+from fuzzy_hover_control.flight.controllers import loop_shaping_gains, make_controller
+from fuzzy_hover_control.mission.headless import evaluate as evaluate_run
+from fuzzy_hover_control.mission.headless import fly
+from fuzzy_hover_control.fuzzy.mamdani import benchmark
+from fuzzy_hover_control.mission.metrics import StepMetrics
+from fuzzy_hover_control.mission.report import PAPER_RESULTS
+from fuzzy_hover_control.mission.scenario import Scenario
 
 __all__ = ["CASES", "PAPER", "DT_S", "SETPOINTS_M", "Row", "step_scenario", "evaluate", "table",
            "format_table", "report", "fit_loop_shaping", "main"]

@@ -28,7 +28,7 @@ from typing import Any, List, Optional, Protocol, Sequence, Tuple, Union
 
 import numpy as np
 
-from quad_sim.core.spec import param, validate
+from quad_sim.spec import param, validate
 
 Vec3 = Tuple[float, float, float]
 

@@ -19,12 +19,12 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from quad_sim.core.dynamics import QuadSim
-from quad_sim.core.params import QuadParams
-from quad_sim.core.wind import GustLimits, WindField, make_gust
+from quad_sim.physics.dynamics import QuadSim
+from quad_sim.vehicle import QuadParams
+from quad_sim.wind import GustLimits, WindField, make_gust
 
-from .metrics import DisturbanceMetrics, StepMetrics, disturbance_metrics, step_metrics
-from .scenario import Scenario
+from fuzzy_hover_control.mission.metrics import DisturbanceMetrics, StepMetrics, disturbance_metrics, step_metrics
+from fuzzy_hover_control.mission.scenario import Scenario
 
 
 @dataclasses.dataclass

@@ -21,8 +21,8 @@ from typing import Any, Mapping, Optional, Union
 
 import yaml
 
-from quad_sim.core.spec import from_mapping, param, validate
-from quad_sim.core.wind import GUST_SHAPES
+from quad_sim.spec import from_mapping, param, validate
+from quad_sim.wind import GUST_SHAPES
 
 
 @dataclasses.dataclass(frozen=True)

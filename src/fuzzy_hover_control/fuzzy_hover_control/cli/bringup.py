@@ -34,13 +34,13 @@ from typing import Optional, Sequence
 
 import yaml
 
-from fuzzy_hover_control.core.controllers import CONTROLLER_KINDS, make_controller
-from fuzzy_hover_control.core.headless import Trace, evaluate, fly
-from fuzzy_hover_control.core.processes import ProcessGroup
-from fuzzy_hover_control.core.report import table
-from fuzzy_hover_control.core.scenario import Scenario, load_scenario
-from quad_sim.core import spec
-from quad_sim.core.params import QuadParams
+from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
+from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
+from fuzzy_hover_control.mission.processes import ProcessGroup
+from fuzzy_hover_control.mission.report import table
+from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
+from quad_sim import spec
+from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.runner import install_stop_handlers
 
@@ -190,7 +190,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from fuzzy_hover_control.recorder import RunMonitor
+    from fuzzy_hover_control.mission.recorder import RunMonitor
 
     overrides = out_dir / f"params-{kind}.yaml"
     overrides.write_text(yaml.safe_dump(node_overrides(scenario, kind, namespaces, args.lockstep),
@@ -223,7 +223,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
         say(f"error: {failed} exited (status {statuses.get(failed)}); stopped the others")
         raise SystemExit(EXIT_CHILD_FAILED)
     if mcap is not None:  # the recording is complete; the live monitor may have skipped samples
-        from fuzzy_hover_control.recorder import samples_from_mcap
+        from fuzzy_hover_control.mission.recorder import samples_from_mcap
         samples = samples_from_mcap(mcap, namespaces)
     else:
         samples = {ns: (monitor.altitude[ns], monitor.state[ns], monitor.wind[ns]) for ns in namespaces}
@@ -428,7 +428,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     print(table(scenario, metrics, quad=quad))
     print()
     if args.plot:
-        from fuzzy_hover_control.core.plots import plot_mission
+        from fuzzy_hover_control.mission.plots import plot_mission
         png = plot_mission(traces, scenario, out_dir / f"{scenario.name}.png")
         say(f"figure: {png}")
     say(f"CSV traces in {out_dir}")

@@ -50,13 +50,14 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.optimize._differentialevolution import DifferentialEvolutionSolver
 
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 
-from .batch import BatchFuzzyPD, metrics_of, saturation_switches, simulate
-from .controllers import FuzzyPDParams
-from .headless import evaluate
-from .report import time_optimal_bound_s
-from .scenario import Scenario
+from fuzzy_hover_control.flight.batch_controllers import BatchFuzzyPD
+from fuzzy_hover_control.mission.fleet import metrics_of, saturation_switches, simulate
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams
+from fuzzy_hover_control.mission.headless import evaluate
+from fuzzy_hover_control.mission.report import time_optimal_bound_s
+from fuzzy_hover_control.mission.scenario import Scenario
 
 __all__ = ["SPACE", "CostWeights", "params_from_vector", "scenario_cost", "evaluate_candidates",
            "Tuner", "TuneSettings", "yaml_text", "load_tuned", "PolishWeights",
@@ -231,7 +232,7 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
     """Mean robustness penalty of each set over the fixed draws (see
     :class:`CostWeights`) and the fraction of draws meeting the issue's
     criterion (overshoot <= 5 %, no oscillation)."""
-    from . import robustness
+    from fuzzy_hover_control.mission import robustness
     k, n = weights.robust_draws, len(params)
     pert = robustness.draw(k, weights.robust_seed, quad)
     # The draws' gusts are those of robustness.default_scenario() (start U(12, 18) s
@@ -503,7 +504,7 @@ def load_tuned(path: Path) -> FuzzyPDParams:
     """FuzzyPDParams from a params file written by :func:`yaml_text`."""
     import yaml
 
-    from quad_sim.core.spec import from_mapping
+    from quad_sim.spec import from_mapping
     data = yaml.safe_load(Path(path).read_text())
     section = data["/**/controller_node"]["ros__parameters"]["fuzzy_pd"]
     return from_mapping(FuzzyPDParams, section)

@@ -50,6 +50,16 @@ class MembershipFunction:
         """The breakpoints as given to the constructor (variable's unit)."""
         return (self.a, self.b, self.c, self.d)
 
+    @property
+    def rise_slope(self) -> float:
+        """1 / (b - a): the membership's slope on the rising edge (0 if vertical or absent)."""
+        return self._inv_rise
+
+    @property
+    def fall_slope(self) -> float:
+        """1 / (d - c): the membership's slope on the falling edge, as a positive number."""
+        return self._inv_fall
+
     def mu(self, x: float) -> float:
         """Membership degree in [0, 1] of the scalar ``x``."""
         if x < self.a or x > self.d:

@@ -3,9 +3,9 @@
 The paper reports that its fuzzy PD is "shifted 1 meter only" by the 2 s
 upward gust at t = 15 s, but gives neither the wind speed nor a drag model
 (Corke's model has no vertical-wind force at all). We model the push with the
-drag force of ``quad_sim.core.dynamics`` and choose the gust speed for which
+drag force of ``quad_sim.physics.dynamics`` and choose the gust speed for which
 the default fuzzy PD peaks 1 m above the setpoint on ``hover_8m_gust``.
-``python -m fuzzy_hover_control.core.calibration`` reruns this.
+``python -m fuzzy_hover_control.mission.calibration`` reruns this.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from typing import Optional
 
 from scipy.optimize import brentq
 
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams
 
-from .controllers import make_controller
-from .headless import evaluate, fly
-from .scenario import Scenario
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission.headless import evaluate, fly
+from fuzzy_hover_control.mission.scenario import Scenario
 
 
 def gust_peak_m(scenario: Scenario, speed_m_s: float, kind: str = "fuzzy_pd",
@@ -36,8 +36,8 @@ def calibrate_gust_speed(scenario: Scenario, target_peak_m: float = 1.0,
 
 
 def main() -> int:
-    from .scenario import load_scenario
-    from ..bringup import find_config_dir
+    from fuzzy_hover_control.mission.scenario import load_scenario
+    from fuzzy_hover_control.cli.bringup import find_config_dir
 
     sc = load_scenario("hover_8m_gust", find_config_dir() / "scenarios")
     v = calibrate_gust_speed(sc)

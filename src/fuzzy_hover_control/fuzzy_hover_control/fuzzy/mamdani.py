@@ -30,7 +30,7 @@ import math
 import timeit
 from typing import Any, Mapping, Optional, Sequence
 
-from .membership import MembershipFunction, make_set
+from fuzzy_hover_control.fuzzy.membership import MembershipFunction, make_set
 
 __all__ = ["SisoMamdani", "clip_polygon", "envelope", "integrate", "PAPER_RULES",
            "DEFUZZ_METHODS", "benchmark"]
@@ -313,6 +313,18 @@ class SisoMamdani:
 
     evaluate = __call__
 
+    def height_rules(self) -> list[tuple[MembershipFunction, float]]:
+        """(input set, output peak) of each rule, in output-set order, for a
+        height-defuzzified system with one rule per output set: the output is
+        sum(mu_i(x) peak_i) / sum(mu_i(x)) of the clipped input."""
+        if self._peaks is None:
+            raise ValueError("height_rules: the system defuzzifies by centroid, not height")
+        ins = {s.name: s for s in self.input_sets}
+        by_output = dict((o, i) for i, o in self.rules)
+        if len(by_output) != len(self.rules):
+            raise ValueError("height_rules: more than one rule per output set")
+        return [(ins[by_output[name]], peak) for name, peak in zip(self._out_names, self._peaks)]
+
     def aggregated_polygon(self, alphas: Sequence[float]) -> Vertices:
         """Exact vertices of the aggregated (clipped, max-combined) output set."""
         return envelope([clip_polygon(p, h) for p, h in zip(self._polys, alphas)])
@@ -330,11 +342,8 @@ class SisoMamdani:
         return self._fast is not None
 
 
-def benchmark(system: Optional[SisoMamdani] = None, number: int = 20000) -> float:
-    """Mean time [s] of one evaluation of ``system`` (default: paper P part)."""
-    if system is None:
-        from .controllers import FuzzyPDParams, build_fuzzy_parts
-        system = build_fuzzy_parts(FuzzyPDParams(defuzz="centroid"))[0]
+def benchmark(system: SisoMamdani, number: int = 20000) -> float:
+    """Mean time [s] of one evaluation of ``system``."""
     lo, hi = system.input_range
     xs = [lo + (hi - lo) * ((i * 0.6180339887) % 1.0) for i in range(97)]
     it = iter(xs * (number // len(xs) + 1))

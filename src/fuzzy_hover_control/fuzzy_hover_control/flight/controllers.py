@@ -32,13 +32,13 @@ import dataclasses
 import math
 from typing import Any, Mapping, NamedTuple, Optional
 
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.core.spec import from_mapping, param, validate
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.spec import from_mapping, param, validate
 
-from .derivative import RateEstimator
-from .observer import AltitudeObserver
-from .mamdani import DEFUZZ_METHODS, PAPER_RULES, SisoMamdani
-from .membership import DownLinear, Triangle, UpLinear
+from fuzzy_hover_control.flight.derivative import RateEstimator
+from fuzzy_hover_control.flight.observer import AltitudeObserver
+from fuzzy_hover_control.fuzzy.mamdani import DEFUZZ_METHODS, PAPER_RULES, SisoMamdani
+from fuzzy_hover_control.fuzzy.membership import DownLinear, Triangle, UpLinear
 
 __all__ = ["ControlOutput", "FuzzyPDParams", "PDParams", "PIDParams", "FuzzyPD", "PD", "PID",
            "build_fuzzy_parts", "loop_shaping_gains", "altitude_gain", "make_controller",
@@ -141,7 +141,7 @@ class FuzzyPDParams:
         low=0.0, high=1e4)
     observer_bandwidth_rad_s: float = param(
         0.0, unit="rad/s", doc="beyond the paper: > 0 replaces the differentiated rate by an "
-        "altitude observer (core/observer.py) with this bandwidth; the P part acts on its "
+        "altitude observer (flight/observer.py) with this bandwidth; the P part acts on its "
         "altitude, the D part on its climb rate. 0 = off (the paper)", low=0.0, high=1000.0)
     disturbance_feedforward: bool = param(
         False, unit="-", doc="beyond the paper: hover feed-forward from the observer's "

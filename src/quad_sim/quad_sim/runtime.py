@@ -18,7 +18,7 @@ import dataclasses
 import math
 from typing import Optional, Sequence
 
-from quad_sim.core.spec import param, validate
+from quad_sim.spec import param, validate
 
 TIME_MODES = ("realtime", "lockstep")
 STALE_POLICIES = ("hover", "hold", "min")

@@ -23,7 +23,9 @@ from __future__ import annotations
 import math
 from typing import Optional
 
-__all__ = ["RateEstimator"]
+import numpy as np
+
+__all__ = ["RateEstimator", "BatchRate"]
 
 
 class RateEstimator:
@@ -81,4 +83,32 @@ class RateEstimator:
             self.rejected += 1
             return self.rate
         self._t, self._x, self.rate = t_s, x, rate
+        return self.rate
+
+
+class BatchRate:
+    """Vectorised :class:`RateEstimator` (finite samples only)."""
+
+    def __init__(self, n: int, cutoff_hz: float, max_gap_s: float = 1.0) -> None:
+        self.tau = (1.0 / (2.0 * math.pi * cutoff_hz) if 0.0 < cutoff_hz < math.inf else 0.0)
+        self.max_gap_s = max_gap_s
+        self.t = np.full(n, np.nan)
+        self.x = np.zeros(n)
+        self.rate = np.zeros(n)
+
+    def update(self, t: np.ndarray, x: np.ndarray) -> np.ndarray:
+        first = np.isnan(self.t)
+        dt = t - self.t
+        ok = ~first & (dt > 0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            raw = (x - self.x) / dt
+            if self.tau == 0.0:
+                rate = raw
+            else:
+                rate = np.where(dt > self.max_gap_s, raw,
+                                self.rate + (1.0 - np.exp(-dt / self.tau)) * (raw - self.rate))
+        self.rate = np.where(ok, rate, self.rate)
+        upd = ok | first
+        self.t = np.where(upd, t, self.t)
+        self.x = np.where(upd, x, self.x)
         return self.rate

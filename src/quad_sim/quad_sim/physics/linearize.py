@@ -1,6 +1,6 @@
 """Linearisation of the quadrotor model about hover: paper eq. (35)-(40) (ROS-free).
 
-State and input as in :mod:`quad_sim.core.dynamics`: x (12, core frame,
+State and input as in :mod:`quad_sim.physics.dynamics`: x (12, core frame,
 z down), u_i = w_i^2 [(rad/s)^2]. At the hover equilibrium (any position,
 yaw psi0, level, at rest, u_i = m g / (4 b)) the Jacobians are eq. (36)::
 
@@ -55,8 +55,8 @@ from typing import Optional, Sequence, Tuple
 
 import numpy as np
 
-from quad_sim.core.dynamics import derivatives
-from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
+from quad_sim.physics.dynamics import derivatives
+from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 __all__ = [
     "hover_state", "hover_input", "numerical_jacobians", "analytic_jacobians",
@@ -87,7 +87,7 @@ def numerical_jacobians(params: QuadParams, state: Optional[Sequence[float]] = N
                         wind_core: Sequence[float] = (0.0, 0.0, 0.0),
                         state_step: float = 1e-6,
                         input_rel_step: float = 1e-6) -> Tuple[np.ndarray, np.ndarray]:
-    """Central-difference Jacobians of :func:`quad_sim.core.dynamics.derivatives`.
+    """Central-difference Jacobians of :func:`quad_sim.physics.dynamics.derivatives`.
 
     Parameters
     ----------

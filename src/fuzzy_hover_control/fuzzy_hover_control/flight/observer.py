@@ -59,10 +59,9 @@ from typing import Optional
 
 import numpy as np
 
-from quad_sim.core.dynamics import model_constants
-from quad_sim.core.params import QuadParams
+from quad_sim.vehicle import QuadParams, vehicle_constants
 
-__all__ = ["AltitudeObserver", "observer_gains", "vertical_model"]
+__all__ = ["AltitudeObserver", "BatchObserver", "observer_gains", "vertical_model"]
 
 
 def observer_gains(bandwidth_rad_s: float, dt_s):
@@ -74,9 +73,9 @@ def observer_gains(bandwidth_rad_s: float, dt_s):
 
 def vertical_model(quad: QuadParams) -> tuple[float, float, float]:
     """(g [m/s^2], 4 b / m [m/s^2 per (rad/s)^2], k = rho C_d A_z / (2 m) [1/m])
-    of the observer's model, from the simulator's own constants."""
-    c = model_constants(quad)
-    return c[0], 4.0 * c[1], c[9]
+    of the observer's model, from the vehicle's constants (those the simulator uses)."""
+    c = vehicle_constants(quad)
+    return c.gravity_m_s2, 4.0 * c.thrust_per_mass, c.drag_z_per_m
 
 
 class AltitudeObserver:
@@ -158,3 +157,51 @@ class AltitudeObserver:
         disturbance, clamped to the rotor limits."""
         w2 = (self.g - self.d) / self.thrust_per_w2
         return min(max(math.sqrt(max(w2, 0.0)), self.w_min), self.w_max)
+
+
+class BatchObserver:
+    """Vectorised :class:`AltitudeObserver`, same model and gains.
+    Finite samples only: a non-finite sample would stay in the state (the
+    scalar rejects it; the batch loop never produces one)."""
+
+    def __init__(self, n: int, bandwidth_rad_s: float, quad: QuadParams,
+                 max_gap_s: float = 1.0) -> None:
+        self.bandwidth_rad_s = float(bandwidth_rad_s)
+        self.max_gap_s = max_gap_s
+        # g [m/s^2], 4 b / m [m/s^2 per (rad/s)^2], vertical drag k [1/m]
+        self.g, self.thrust_per_w2, self.drag_per_v2 = vertical_model(quad)
+        self.w_min_rad_s, self.w_max_rad_s = quad.min_rotor_speed_rad_s, quad.max_rotor_speed_rad_s
+        self.t = np.full(n, np.nan)                                   # last stamp [s]
+        self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)  # [m], [m/s], [m/s^2]
+        self.w_rad_s = np.full(n, math.sqrt(self.g / self.thrust_per_w2))  # applied speed
+
+    def applied(self, w) -> None:
+        self.w_rad_s = np.clip(w, self.w_min_rad_s, self.w_max_rad_s)
+
+    def update(self, t, z):
+        first = np.isnan(self.t)
+        dt = t - self.t
+        new = ~first & (dt > 0.0)
+        dts = np.where(new, dt, 1.0)
+        acc = (self.thrust_per_w2 * self.w_rad_s * self.w_rad_s - self.g
+               - self.drag_per_v2 * self.v * np.abs(self.v) + self.d)
+        zp = self.z + dts * (self.v + 0.5 * dts * acc)
+        vp = self.v + dts * acc
+        r = z - zp
+        a, b, c = observer_gains(self.bandwidth_rad_s, dts)
+        zn = zp + a * r
+        vn = vp + b * r / dts
+        dn = self.d + 2.0 * c * r / (dts * dts)
+        gap = new & (dt > self.max_gap_s)
+        zn = np.where(gap, z, zn)
+        vn = np.where(gap, (z - self.z) / dts, vn)
+        dn = np.where(gap, self.d, dn)
+        self.z = np.where(first, z, np.where(new, zn, self.z))
+        self.v = np.where(new, vn, self.v)
+        self.d = np.where(new, dn, self.d)
+        self.t = np.where(first | new, t, self.t)
+        return self.z, self.v
+
+    def hover_speed_rad_s(self):
+        w2 = np.maximum((self.g - self.d) / self.thrust_per_w2, 0.0)
+        return np.clip(np.sqrt(w2), self.w_min_rad_s, self.w_max_rad_s)

@@ -16,13 +16,13 @@ import time
 from pathlib import Path
 from typing import Optional
 
-from fuzzy_hover_control.bringup import _controller_section, _vehicle_params, find_config_dir
-from fuzzy_hover_control.core.controllers import make_controller
-from fuzzy_hover_control.core.headless import evaluate, fly
-from fuzzy_hover_control.core.plots import plot_linear_analysis, plot_mission
-from fuzzy_hover_control.core.registry import parameters_markdown
-from fuzzy_hover_control.core.report import table
-from fuzzy_hover_control.core.scenario import load_scenario
+from fuzzy_hover_control.cli.bringup import _controller_section, _vehicle_params, find_config_dir
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission.headless import evaluate, fly
+from fuzzy_hover_control.mission.plots import plot_linear_analysis, plot_mission
+from fuzzy_hover_control.mission.registry import parameters_markdown
+from fuzzy_hover_control.mission.report import table
+from fuzzy_hover_control.mission.scenario import load_scenario
 
 RESULTS = ("<!-- results:begin -->", "<!-- results:end -->")
 PARAMS = ("<!-- params:begin -->", "<!-- params:end -->")

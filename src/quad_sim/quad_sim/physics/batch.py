@@ -1,0 +1,176 @@
+"""The batch stepper: N vehicles at once (numpy, ROS-free), beside the scalar
+:class:`.dynamics.QuadSim`.
+
+:class:`BatchQuadSim` is ``QuadSim.step`` with one RK4 substep for N
+vehicles: the same rotor clamping, exact motor lag, sticky ground contact
+and RK4 of the same equations (:func:`derivatives_batch` is
+:func:`.dynamics.derivatives` row by row). N = 1 equals ``QuadSim`` to
+rounding (the order of a few float operations and numpy's exp).
+
+The vehicles share one :class:`~quad_sim.vehicle.QuadParams` except for a
+per-vehicle mass and thrust coefficient scale (``mass_scale``,
+``thrust_scale``). They enter the equations as b/m (thrust) and 1/m (drag):
+the thrust is exact by scaling the squared rotor speeds with
+(b_i/m_i)/(b/m), the drag by adding (m/m_i - 1) times the nominal drag.
+Scaling the squared speeds also scales the rotor *torques*; they are exactly
+zero while all four rotors get the same command (altitude control) -- a
+batch for attitude control would need per-vehicle constants in
+:func:`derivatives_batch`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+
+from quad_sim.vehicle import QuadParams, vehicle_constants
+
+__all__ = ["BatchQuadSim", "derivatives_batch"]
+
+_ENU_TO_CORE = np.array([1.0, -1.0, -1.0])  # the rotation by pi about x (see frames)
+
+
+def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
+    """Vectorised :func:`derivatives` for N vehicles (numpy; free flight).
+
+    Parameters
+    ----------
+    states : array_like, shape (N, 12)
+        Core-frame states.
+    rotor_speeds_sq : array_like, shape (N, 4) or (4,)
+        Squared rotor speeds [(rad/s)^2].
+    wind_core : array_like, shape (N, 3) or (3,)
+        Wind in the core world frame [m/s].
+    params : QuadParams
+        Shared by all vehicles.
+
+    Returns
+    -------
+    ndarray, shape (N, 12)
+        State derivatives. Same equations as :func:`.dynamics.derivatives` (no ground
+        contact, no clamping, no motor lag: a batch simulator would add them).
+    """
+    s = np.atleast_2d(np.asarray(states, dtype=float))
+    u = np.broadcast_to(np.asarray(rotor_speeds_sq, dtype=float), (s.shape[0], 4))
+    w = np.broadcast_to(np.asarray(wind_core, dtype=float), (s.shape[0], 3))
+    if s.shape[1] != 12:
+        raise ValueError(f"states must have shape (N, 12), got {s.shape}")
+    g, b_m, dbix, dbiy, kiz, cx, cy, cz, kxy, kz = vehicle_constants(params)
+    phi, th, psi = s[:, 3], s[:, 4], s[:, 5]
+    p, q, r = s[:, 9], s[:, 10], s[:, 11]
+    sph, cph, sth, cth, sps, cps = (np.sin(phi), np.cos(phi), np.sin(th), np.cos(th),
+                                    np.sin(psi), np.cos(psi))
+    u1, u2, u3, u4 = u[:, 0], u[:, 1], u[:, 2], u[:, 3]
+    a_t = b_m * (u1 + u2 + u3 + u4)
+    rel = w - s[:, 6:9]
+    drag = rel * np.abs(rel) * np.array([kxy, kxy, kz])
+    t = q * sph + r * cph
+    out = np.empty_like(s)
+    out[:, 0:3] = s[:, 6:9]
+    out[:, 3] = p + t * sth / cth
+    out[:, 4] = q * cph - r * sph
+    out[:, 5] = t / cth
+    out[:, 6] = drag[:, 0] - a_t * (cph * sth * cps + sph * sps)
+    out[:, 7] = drag[:, 1] - a_t * (cph * sth * sps - sph * cps)
+    out[:, 8] = drag[:, 2] + g - a_t * cph * cth
+    out[:, 9] = dbix * (u4 - u2) - cx * q * r
+    out[:, 10] = dbiy * (u1 - u3) - cy * p * r
+    out[:, 11] = kiz * (u1 - u2 + u3 - u4) - cz * p * q
+    return out
+
+
+class BatchQuadSim:
+    """N quadrotors stepped together; see the module doc.
+
+    Args:
+        params: the nominal vehicle, shared by all.
+        n: number of vehicles.
+        mass_scale, thrust_scale: per-vehicle m_i / m and b_i / b, shape (n,)
+            (default 1: the nominal vehicle).
+    """
+
+    def __init__(self, params: QuadParams, n: int, mass_scale: Optional[np.ndarray] = None,
+                 thrust_scale: Optional[np.ndarray] = None) -> None:
+        self.params = params
+        self.n = int(n)
+        mass = np.ones(self.n) if mass_scale is None else np.broadcast_to(
+            np.asarray(mass_scale, dtype=float), (self.n,))
+        thrust = np.ones(self.n) if thrust_scale is None else np.broadcast_to(
+            np.asarray(thrust_scale, dtype=float), (self.n,))
+        c = vehicle_constants(params)
+        self._kxyz = np.array([c.drag_xy_per_m, c.drag_xy_per_m, c.drag_z_per_m])
+        self._u_scale = (thrust / mass)[:, None]     # exact: (b_i/m_i) / (b/m) as b_i = b*s
+        self._drag_fix = (1.0 / mass - 1.0)[:, None]
+        self._exact = bool(np.all(self._u_scale == 1.0) and np.all(self._drag_fix == 0.0))
+        self.w_min_rad_s = float(params.min_rotor_speed_rad_s)
+        self.w_max_rad_s = float(params.max_rotor_speed_rad_s)
+        self._tau = float(params.motor_time_constant_s)
+        self._ground = bool(params.ground_contact)
+        self._lag_h: Optional[float] = None
+        self._lag_a = self._lag_ah = 0.0
+        self.reset()
+
+    def reset(self, position_enu_m: Sequence[float] = (0.0, 0.0, 0.0)) -> None:
+        """All vehicles at rest, level, at ``position_enu_m`` [m], rotors at the
+        minimum speed, as ``QuadSim.reset`` (resting if on the ground)."""
+        x0, y0, z0 = position_enu_m
+        self.state = np.zeros((self.n, 12))          # core frame, see dynamics
+        self.state[:, 0], self.state[:, 1], self.state[:, 2] = x0, -y0, -z0
+        self.on_ground = np.full(self.n, self._ground and -z0 >= 0.0)
+        self.rotor_speeds_rad_s = np.full((self.n, 4), self.w_min_rad_s)
+
+    @property
+    def altitude_m(self) -> np.ndarray:
+        """Height above the ground plane (ENU z) of each vehicle [m], shape (n,)."""
+        return -self.state[:, 2]
+
+    def _deriv(self, s, u, wind):
+        if self._exact:
+            return derivatives_batch(s, u, wind, self.params)
+        out = derivatives_batch(s, u * self._u_scale, wind, self.params)
+        rel = wind - s[:, 6:9]
+        out[:, 6:9] += self._drag_fix * (rel * np.abs(rel) * self._kxyz)
+        return out
+
+    def step(self, rotor_cmd_rad_s: np.ndarray, wind_enu_m_s: np.ndarray, dt_s: float) -> None:
+        """Advance every vehicle by ``dt_s`` [s] (one RK4 substep).
+
+        ``rotor_cmd_rad_s``: shape (n,) (the same speed on all four rotors)
+        or (n, 4) [rad/s], clamped to the rotor limits; ``wind_enu_m_s``:
+        shape (n, 3) [m/s], ENU; both held over the step.
+        """
+        h = float(dt_s)
+        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
+        w = np.asarray(rotor_cmd_rad_s, dtype=float)
+        wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
+        if wc.ndim == 1:
+            wc = wc[:, None] * np.ones((1, 4))
+        wind = np.asarray(wind_enu_m_s, dtype=float) * _ENU_TO_CORE
+        if self._tau > 0.0:
+            if h != self._lag_h:
+                self._lag_h = h
+                self._lag_a, self._lag_ah = math.exp(-h / self._tau), math.exp(-0.5 * h / self._tau)
+            w_act = self.rotor_speeds_rad_s
+            wm = wc + (w_act - wc) * self._lag_ah
+            w1 = wc + (w_act - wc) * self._lag_a
+            u0, um, u1 = w_act * w_act, wm * wm, w1 * w1
+        else:
+            w1 = wc
+            u0 = um = u1 = wc * wc
+        s = self.state
+        h2, h6 = 0.5 * h, h / 6.0
+        k1 = self._deriv(s, u0, wind)
+        resting = self.on_ground & (k1[:, 8] >= 0.0)     # net force not upward: stays put
+        k2 = self._deriv(s + h2 * k1, um, wind)
+        k3 = self._deriv(s + h2 * k2, um, wind)
+        k4 = self._deriv(s + h * k3, u1, wind)
+        new = s + h6 * (k1 + 2.0 * (k2 + k3) + k4)
+        if self._ground:
+            down = ~resting & (new[:, 2] >= 0.0)
+            new[down, 2] = 0.0
+            new[down, 6:] = 0.0
+            self.on_ground = np.where(resting, self.on_ground, down)
+        self.state = np.where(resting[:, None], s, new)
+        self.rotor_speeds_rad_s = w1
