@@ -18,7 +18,8 @@ import dataclasses
 import math
 from typing import Optional, Sequence
 
-from quad_sim.spec import param, validate
+from quad_sim.spec import NodeSpec, param, validate
+from quad_sim.vehicle import QuadParams
 
 TIME_MODES = ("realtime", "lockstep")
 STALE_POLICIES = ("hover", "hold", "min")
@@ -70,6 +71,13 @@ class SimSettings:
     @property
     def dt_s(self) -> float:
         return 1.0 / self.rate_hz
+
+
+#: sim_node's parameters: the vehicle and its settings; these are read once at
+#: start-up (a runtime change is refused rather than ignored).
+SIM_NODE = NodeSpec("sim_node", {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
+                    read_only=("time_mode", "rate_hz", "clock_decimation", "start_on_first_command",
+                               "initial_x_m", "initial_y_m", "initial_z_m", "initial_yaw_rad"))
 
 
 class CommandGate:

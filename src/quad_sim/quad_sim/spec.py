@@ -136,3 +136,77 @@ def unknown_name_message(name: str, known: Sequence[str] | set[str]) -> str:
     close = difflib.get_close_matches(name, sorted(known), n=1)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
     return f"unknown parameter '{name}'{hint}"
+
+
+# ------------------------------------------------------------------ node parameters
+#: Parameters every ROS node accepts that no spec declares (rclpy's own).
+NODE_ALWAYS_KNOWN = frozenset({"use_sim_time", "start_type_description_service"})
+
+
+def py_value(value: Any) -> Any:
+    """A parameter value as the specs hold it: sequences (YAML lists, ROS arrays) as tuples."""
+    if isinstance(value, (list, tuple)) or type(value).__name__ == "array":
+        return tuple(value)
+    return value
+
+
+def with_prefix(message: str, prefix: str) -> str:
+    """``message`` of a spec class with the parameter named as the node names it."""
+    if prefix and "parameter '" in message:
+        return message.replace("parameter '", "parameter '" + prefix, 1)
+    return message
+
+
+@dataclasses.dataclass(frozen=True)
+class NodeSpec:
+    """The parameters of one node: its groups (name -> (spec class, prefix);
+    parameter names are ``prefix + field``), the fields that cannot change
+    after start-up, and the spec classes whose names it accepts without
+    declaring them (the vehicle section that a params file gives every node).
+
+    The ROS layer declares the node's parameters from it
+    (``quad_sim.ros.params``), and :meth:`build` validates a set of values
+    without ROS, with the same messages (the headless path and the tests).
+    """
+
+    name: str
+    groups: Mapping[str, tuple[type, str]]
+    read_only: tuple[str, ...] = ()
+    accepts: tuple[type, ...] = ()
+
+    def names(self) -> dict[str, tuple[str, str]]:
+        """Parameter name -> (group, field) of every declared parameter."""
+        return {prefix + f: (group, f) for group, (cls, prefix) in self.groups.items()
+                for f in specs(cls)}
+
+    def known(self) -> set[str]:
+        return (set(self.names()) | set(NODE_ALWAYS_KNOWN)
+                | {f for cls in self.accepts for f in specs(cls)})
+
+    def build_group(self, group: str, values: Mapping[str, Any]) -> Any:
+        """The group's instance from ``values`` (parameter name -> value; a
+        missing name takes its default). ValueError names the parameter."""
+        cls, prefix = self.groups[group]
+        kwargs = {}
+        for field_name, (f, _) in specs(cls).items():
+            name = prefix + field_name
+            kwargs[field_name] = py_value(values[name]) if name in values else default_of(f)
+        try:
+            return cls(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(with_prefix(str(exc), prefix)) from None
+
+    def check_names(self, names: Sequence[str] | set[str]) -> None:
+        """ValueError for the first name the node does not know (with the closest one)."""
+        known = self.known()
+        for name in names:
+            if name in known or name.startswith("qos_overrides."):
+                continue
+            raise ValueError(unknown_name_message(name, known) + f" for node '{self.name}'")
+
+    def build(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """Every group's instance from ``values``, checked as the node checks
+        its parameters at start-up: each group's values, then the names."""
+        out = {group: self.build_group(group, values) for group in self.groups}
+        self.check_names(list(values))
+        return out

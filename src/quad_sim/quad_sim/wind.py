@@ -28,7 +28,8 @@ from typing import Any, List, Optional, Protocol, Sequence, Tuple, Union
 
 import numpy as np
 
-from quad_sim.spec import param, validate
+from quad_sim.spec import NodeSpec, param, validate
+from quad_sim.vehicle import QuadParams
 
 Vec3 = Tuple[float, float, float]
 
@@ -526,3 +527,11 @@ class DisturbanceSettings:
 
     def __post_init__(self) -> None:
         validate(self)
+
+
+#: disturbance_node's parameters; it also accepts the vehicle section that a
+#: params file gives every node.
+DISTURBANCE_NODE = NodeSpec(
+    "disturbance_node", {"limits": (GustLimits, ""), "settings": (DisturbanceSettings, "")},
+    read_only=("publish_on_clock", "publish_rate_hz", "schedule_enabled", "schedule_start_s"),
+    accepts=(QuadParams,))

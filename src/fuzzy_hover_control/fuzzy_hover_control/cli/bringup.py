@@ -36,13 +36,15 @@ import yaml
 
 from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
 from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
+from fuzzy_hover_control.mission.params_file import (controller_gains, find_config_dir, node_config,
+                                                     vehicle_params)
+from fuzzy_hover_control.mission.params_file import dump as params_file_text
 from fuzzy_hover_control.mission.processes import ProcessGroup
+from fuzzy_hover_control.mission.registry import NODES
 from fuzzy_hover_control.mission.report import table
 from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
-from quad_sim import spec
+from quad_sim.ros.stop import install_stop_handlers
 from quad_sim.vehicle import QuadParams
-from quad_sim.ros import topics
-from quad_sim.ros.runner import install_stop_handlers
 
 EXIT_CHILD_FAILED = 3
 EXIT_INTERRUPTED = 130
@@ -55,15 +57,6 @@ _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall ti
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
 _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
-
-
-def find_config_dir() -> Path:
-    """config/ of the checkout we run from, else the installed copy."""
-    for base in (Path.cwd(), *Path(__file__).resolve().parents):
-        if (base / "config" / "hover.yaml").is_file():
-            return base / "config"
-    from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory("fuzzy_hover_control")) / "config"
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
@@ -115,38 +108,14 @@ def say(msg: str) -> None:
 
 
 # ---------------------------------------------------------------- parameters
-def _vehicle_params(params_file: Path) -> QuadParams:
-    """The vehicle section (/**) of the params file, for the headless runs and reports."""
-    data = yaml.safe_load(params_file.read_text()) or {}
-    section = (data.get("/**") or {}).get("ros__parameters", {})
-    names = spec.specs(QuadParams)
-    return spec.from_mapping(QuadParams, {k: v for k, v in section.items() if k in names})
-
-
-def _controller_section(params_file: Path, extra: Sequence[Path] = ()) -> dict:
-    """controller_node's parameters of ``params_file`` with each ``extra``
-    file's on top (its gain groups, e.g. ``fuzzy_pd``, merged key by key, as
-    rcl merges a second --params-file)."""
-    merged: dict = {}
-    for path in (params_file, *extra):
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        section = (data.get("/**/controller_node") or {}).get("ros__parameters", {})
-        for key, value in section.items():
-            if isinstance(value, dict) and isinstance(merged.get(key), dict):
-                merged[key] = {**merged[key], **value}
-            else:
-                merged[key] = value
-    return merged
-
-
 def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
-    """The parameter file the scenario and options add on top of hover.yaml."""
+    """The parameters (section -> {name: value}) the scenario and options add on top of hover.yaml."""
     g = scenario.gust
-    out = {"/**": {"ros__parameters": {"use_sim_time": True}}}
+    out: dict[str, dict] = {"/**": {"use_sim_time": True}}
     for i, ns in enumerate(namespaces):
         x, y, z = scenario.initial_position_m
         prefix = f"/{ns}" if ns else ""
-        out[f"{prefix}/sim_node"] = {"ros__parameters": {
+        out[f"{prefix}/sim_node"] = {
             "use_sim_time": False,  # the sim is the clock
             "time_mode": "lockstep" if lockstep else "realtime",
             # Lockstep waits for the wind of every step only when a gust can blow: without
@@ -154,18 +123,18 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             "lockstep_wait_for_wind": bool(lockstep and g is not None),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
             "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
-            "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}}
+            "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}
         ctl = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
         if lockstep:
             # A sim on a busy machine may pause between steps; a failsafe would reset the
             # controller and break repeatability. A sim that died still trips it.
             ctl["altitude_timeout_s"] = _LOCKSTEP_WATCHDOG_S
-        out[f"{prefix}/controller_node"] = {"ros__parameters": ctl}
+        out[f"{prefix}/controller_node"] = ctl
         dist = {"publish_on_clock": bool(lockstep and g is not None), "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
-        out[f"{prefix}/disturbance_node"] = {"ros__parameters": dist}
+        out[f"{prefix}/disturbance_node"] = dist
     return out
 
 
@@ -191,10 +160,10 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     from rclpy.signals import SignalHandlerOptions
 
     from fuzzy_hover_control.mission.recorder import RunMonitor
+    from quad_sim.ros import topics
 
     overrides = out_dir / f"params-{kind}.yaml"
-    overrides.write_text(yaml.safe_dump(node_overrides(scenario, kind, namespaces, args.lockstep),
-                                        sort_keys=False))
+    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep)))
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env["PYTHONUNBUFFERED"] = "1"
@@ -233,6 +202,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
 def _start_and_follow(executor, monitor, group, scenario, kind, args, params_file, overrides,
                       env, echo, namespaces, mcap) -> Optional[str]:
     """Start the nodes (see _NODES) and follow the run; a dead child's name or None."""
+    from quad_sim.ros import topics
     readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
         if mcap is not None:
@@ -395,15 +365,23 @@ def main(argv: Optional[list[str]] = None) -> int:
             if full.gust is not None and scenario.gust is None:
                 say(f"--duration {args.duration:g} s ends before the gust at "
                     f"{full.gust.start_s:g} s: flying without the gust")
-        quad = _vehicle_params(params_file)
-        gains = _controller_section(params_file, args.controller_params)
-        if args.controller_params:   # refused here as the node would refuse it at start-up
-            for kind in CONTROLLER_KINDS:
-                make_controller(kind, gains.get(kind, {}), quad)
-            say("controller_node also reads " + ", ".join(map(str, args.controller_params)))
+        quad = vehicle_params(params_file)
+        gains = controller_gains(params_file, args.controller_params)
     except (OSError, ValueError, yaml.YAMLError) as exc:
         print(f"[hover_bringup] error: {exc}", file=sys.stderr)
         return 2
+    # Each node's parameters checked here as the node checks them at start-up, with
+    # its own line: the headless run flies nothing the nodes would refuse.
+    node_files = {node: [params_file] for node in NODES}
+    node_files["controller_node"] += args.controller_params
+    for node, paths in node_files.items():
+        try:
+            node_config(paths, node)
+        except (OSError, ValueError, yaml.YAMLError) as exc:
+            print(f"[{node}] configuration error: {exc}", file=sys.stderr)
+            return 2
+    if args.controller_params:
+        say("controller_node also reads " + ", ".join(map(str, args.controller_params)))
     kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
     out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     out_dir.mkdir(parents=True, exist_ok=True)

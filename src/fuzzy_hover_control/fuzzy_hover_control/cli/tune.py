@@ -31,10 +31,10 @@ import time
 from pathlib import Path
 from typing import Optional
 
-from fuzzy_hover_control.cli.bringup import _vehicle_params, find_config_dir
 from fuzzy_hover_control.mission import tuning
 from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.mission.headless import fly
+from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
 from fuzzy_hover_control.mission.scenario import load_scenario
 from fuzzy_hover_control.mission.tuning import scenario_cost
 
@@ -132,7 +132,7 @@ def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
     from fuzzy_hover_control.mission.plots import plot_mission
     from fuzzy_hover_control.mission.report import table
     runs = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", {}),
-            "fuzzy_pd (tuned)": ("fuzzy_pd", tuning.load_tuned(tuned_path)),
+            "fuzzy_pd (tuned)": ("fuzzy_pd", load_preset(tuned_path)),
             "pd (loop shaping)": ("pd", {}), "pid": ("pid", {})}
     for sc in scenarios:
         traces = {k: fly(sc, make_controller(kind, p, quad), quad) for k, (kind, p) in runs.items()}
@@ -154,7 +154,7 @@ def base_structure(args):
     import dataclasses
 
     from fuzzy_hover_control.flight.controllers import FuzzyPDParams
-    base = tuning.load_tuned(args.start_from) if args.start_from is not None else FuzzyPDParams()
+    base = load_preset(args.start_from) if args.start_from is not None else FuzzyPDParams()
     over = {}
     if args.observer_bandwidth is not None:
         over["observer_bandwidth_rad_s"] = args.observer_bandwidth
@@ -175,7 +175,7 @@ def describe(base) -> str:
 
 def run_polish(args, scenarios, names, quad, argv, base) -> int:
     """--polish: local refinement of --start-from, written to --out."""
-    x0 = tuning.vector_from_params(tuning.load_tuned(args.start_from))
+    x0 = tuning.vector_from_params(load_preset(args.start_from))
     settings = tuning.PolishSettings(step=args.polish_step, iterations=args.polish_iterations)
     say(f"polishing {args.start_from} on {', '.join(names)}: compass search, step "
         f"{settings.step:g} of each bound, at most {settings.iterations} iterations; "
@@ -213,7 +213,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
     config = find_config_dir()
-    quad = _vehicle_params(args.params_file or config / "hover.yaml")
+    quad = vehicle_params(args.params_file or config / "hover.yaml")
     names = args.scenario or ["hover_8m_gust", "step_1m"]
     try:
         scenarios = [load_scenario(n, config / "scenarios") for n in names]
@@ -242,7 +242,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
     x0 = None
     if args.start_from is not None:
-        x0 = tuple(float(v) for v in tuning.vector_from_params(tuning.load_tuned(args.start_from)))
+        x0 = tuple(float(v) for v in tuning.vector_from_params(load_preset(args.start_from)))
     settings = tuning.TuneSettings(seed=args.seed, popsize=args.popsize,
                                    generations=args.generations, x0=x0)
     weights = tuning.CostWeights(robust_draws=args.robust_draws)
@@ -281,7 +281,7 @@ def _write_preset(args, params, scenarios, quad, what: str, cmd: str, how: str, 
         *[f"  {ln}" for ln in lines],
     ]
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(tuning.yaml_text(params, comments))
+    args.out.write_text(preset_text(params, comments))
     for ln in lines:
         say(ln)
     say(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")

@@ -31,9 +31,10 @@ import math
 from typing import NamedTuple, Optional
 
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.spec import param, validate
+from quad_sim.spec import NodeSpec, param, validate
 
-from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, ControlOutput
+from fuzzy_hover_control.flight.controllers import (CONTROLLER_KINDS, ControlOutput, FuzzyPDParams,
+                                                    PDParams, PIDParams)
 
 MODES = ("idle", "control", "failsafe")
 
@@ -170,3 +171,10 @@ class AltitudeSupervisor:
             self.controller.reset()
             self.mode = mode
         return Decision(self.failsafe_output, mode, changed, reason if changed else "")
+
+
+#: controller_node's parameters: the vehicle, its settings and each
+#: controller's sets or gains under ``fuzzy_pd.*``, ``pd.*``, ``pid.*``.
+CONTROLLER_NODE = NodeSpec("controller_node", {
+    "quad": (QuadParams, ""), "settings": (ControllerSettings, ""),
+    "fuzzy_pd": (FuzzyPDParams, "fuzzy_pd."), "pd": (PDParams, "pd."), "pid": (PIDParams, "pid.")})

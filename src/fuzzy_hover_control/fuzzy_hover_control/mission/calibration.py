@@ -37,7 +37,7 @@ def calibrate_gust_speed(scenario: Scenario, target_peak_m: float = 1.0,
 
 def main() -> int:
     from fuzzy_hover_control.mission.scenario import load_scenario
-    from fuzzy_hover_control.cli.bringup import find_config_dir
+    from fuzzy_hover_control.mission.params_file import find_config_dir
 
     sc = load_scenario("hover_8m_gust", find_config_dir() / "scenarios")
     v = calibrate_gust_speed(sc)

@@ -1,28 +1,32 @@
 """Which parameter specs each section of ``config/hover.yaml`` holds.
 
-Used by the tests (every YAML name is known, every value valid) and by
-``hover_results`` (the README's parameter tables), so both follow the code.
-Each node declares the same groups in its own constructor.
+Used by the tests (every YAML name is known, every value valid), by
+``hover_results`` (the README's parameter tables) and by the params-file
+reader (:mod:`.params_file`), so all follow the nodes' own
+:class:`~quad_sim.spec.NodeSpec` declarations.
 """
 
 from __future__ import annotations
 
+from fuzzy_hover_control.flight.supervisor import CONTROLLER_NODE
 from quad_sim import spec
+from quad_sim.runtime import SIM_NODE
 from quad_sim.vehicle import QuadParams
-from quad_sim.runtime import SimSettings
-from quad_sim.wind import DisturbanceSettings, GustLimits
+from quad_sim.wind import DISTURBANCE_NODE
 
-from fuzzy_hover_control.flight.controllers import FuzzyPDParams, PDParams, PIDParams
-from fuzzy_hover_control.flight.supervisor import ControllerSettings
+#: The nodes of the suite, as they declare their parameters.
+NODES = {n.name: n for n in (SIM_NODE, DISTURBANCE_NODE, CONTROLLER_NODE)}
+#: The section every node reads (the vehicle).
+VEHICLE_SECTION = "/**"
+
+
+def _groups_of(node: spec.NodeSpec) -> list[tuple[type, str]]:
+    return [(cls, prefix.rstrip(".")) for cls, prefix in node.groups.values() if cls is not QuadParams]
+
 
 #: YAML section -> [(spec class, parameter prefix)]
-SECTIONS = {
-    "/**": [(QuadParams, "")],
-    "/**/sim_node": [(SimSettings, "")],
-    "/**/disturbance_node": [(GustLimits, ""), (DisturbanceSettings, "")],
-    "/**/controller_node": [(ControllerSettings, ""), (FuzzyPDParams, "fuzzy_pd"),
-                            (PDParams, "pd"), (PIDParams, "pid")],
-}
+SECTIONS = {VEHICLE_SECTION: [(QuadParams, "")],
+            **{f"/**/{name}": _groups_of(node) for name, node in NODES.items()}}
 TITLES = {"/**": "vehicle (all nodes)", "/**/sim_node": "sim_node",
           "/**/disturbance_node": "disturbance_node", "/**/controller_node": "controller_node"}
 

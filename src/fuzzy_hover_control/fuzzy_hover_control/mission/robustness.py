@@ -54,6 +54,7 @@ import numpy as np
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 from fuzzy_hover_control.flight.batch_controllers import batch_controller
+from fuzzy_hover_control.mission.params_file import load_preset
 from fuzzy_hover_control.mission.fleet import Perturbations, metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission.scenario import GustSpec, Scenario
@@ -187,8 +188,7 @@ def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, object]]:
     out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
            "fuzzy_pd (paper sets + observer)": ("fuzzy_pd", PAPER_SETS_WITH_OBSERVER)}
     if tuned_path is not None and Path(tuned_path).is_file():
-        from fuzzy_hover_control.mission.tuning import load_tuned
-        out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_tuned(tuned_path))
+        out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_preset(Path(tuned_path)))
     out["pd (loop shaping)"] = ("pd", PDParams())
     out["pid"] = ("pid", PIDParams())
     return out

@@ -53,9 +53,11 @@ from scipy.optimize._differentialevolution import DifferentialEvolutionSolver
 from quad_sim.vehicle import QuadParams
 
 from fuzzy_hover_control.flight.batch_controllers import BatchFuzzyPD
+from fuzzy_hover_control.mission import robustness
 from fuzzy_hover_control.mission.fleet import metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission.headless import evaluate
+from fuzzy_hover_control.mission.params_file import load_preset, preset_text
 from fuzzy_hover_control.mission.report import time_optimal_bound_s
 from fuzzy_hover_control.mission.scenario import Scenario
 
@@ -232,7 +234,6 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
     """Mean robustness penalty of each set over the fixed draws (see
     :class:`CostWeights`) and the fraction of draws meeting the issue's
     criterion (overshoot <= 5 %, no oscillation)."""
-    from fuzzy_hover_control.mission import robustness
     k, n = weights.robust_draws, len(params)
     pert = robustness.draw(k, weights.robust_seed, quad)
     # The draws' gusts are those of robustness.default_scenario() (start U(12, 18) s
@@ -477,37 +478,14 @@ class Tuner:
 
 
 # ----------------------------------------------------------------------------- YAML
-_FIELDS = ("error_range_m", "error_points_m", "p_output_range_rad_s", "p_output_points_rad_s",
-           "error_rate_range_m_s", "error_rate_points_m_s", "d_output_range_rad_s",
-           "d_output_points_rad_s", "defuzz", "rate_cutoff_hz", "observer_bandwidth_rad_s",
-           "disturbance_feedforward", "authority_scheduling")
-
-
 def yaml_text(params: FuzzyPDParams, comments: Sequence[str] = ()) -> str:
-    """A ROS params file selecting ``fuzzy_pd`` with these sets (a second
-    ``--params-file`` after config/hover.yaml); ``comments`` go on top."""
-    def val(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, tuple):
-            return "[" + ", ".join(repr(float(x)) for x in v) + "]"
-        return v if isinstance(v, str) else repr(float(v))
-
-    lines = [f"# {c}" if c else "#" for c in comments]
-    lines += ["/**/controller_node:", "  ros__parameters:", "    controller: fuzzy_pd",
-              "    fuzzy_pd:"]
-    lines += [f"      {f}: {val(getattr(params, f))}" for f in _FIELDS]
-    return "\n".join(lines) + "\n"
+    """The preset params file of ``params`` (:func:`.params_file.preset_text`)."""
+    return preset_text(params, comments)
 
 
 def load_tuned(path: Path) -> FuzzyPDParams:
-    """FuzzyPDParams from a params file written by :func:`yaml_text`."""
-    import yaml
-
-    from quad_sim.spec import from_mapping
-    data = yaml.safe_load(Path(path).read_text())
-    section = data["/**/controller_node"]["ros__parameters"]["fuzzy_pd"]
-    return from_mapping(FuzzyPDParams, section)
+    """FuzzyPDParams from a preset file (:func:`.params_file.load_preset`)."""
+    return load_preset(path)
 
 
 # -------------------------------------------------------------------------- polish

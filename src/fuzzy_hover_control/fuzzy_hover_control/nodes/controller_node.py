@@ -20,7 +20,8 @@ from std_msgs.msg import Float64
 
 from fuzzy_hover_control.flight.controllers import (FuzzyPDParams, PDParams, PIDParams,
                                                   make_controller)
-from fuzzy_hover_control.flight.supervisor import AltitudeSupervisor, ControllerSettings, Decision
+from fuzzy_hover_control.flight.supervisor import (CONTROLLER_NODE, AltitudeSupervisor,
+                                                   ControllerSettings, Decision)
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
@@ -28,15 +29,12 @@ from quad_sim.ros.convert import stamp_to_s
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
-GAIN_GROUPS = {"fuzzy_pd": (FuzzyPDParams, "fuzzy_pd."), "pd": (PDParams, "pd."),
-               "pid": (PIDParams, "pid.")}
 
 
 class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__("controller_node")
-        groups = {"quad": (QuadParams, ""), "settings": (ControllerSettings, ""), **GAIN_GROUPS}
-        self.params = SpecParameters(self, groups, on_change=self._on_params)
+        self.params = SpecParameters(self, CONTROLLER_NODE, on_change=self._on_params)
         self._build()
         self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,

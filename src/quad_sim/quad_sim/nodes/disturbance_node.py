@@ -21,9 +21,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hover_msgs.srv import TriggerGust
-from quad_sim import spec
-from quad_sim.vehicle import QuadParams
-from quad_sim.wind import (DisturbanceSettings, GustLimits, GustRequestError, WindField,
+from quad_sim.wind import (DISTURBANCE_NODE, DisturbanceSettings, GustLimits, GustRequestError, WindField,
                                 describe, make_gust)
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
@@ -34,11 +32,7 @@ from quad_sim.ros.runner import main_for
 class DisturbanceNode(Node):
     def __init__(self) -> None:
         super().__init__("disturbance_node")
-        self.params = SpecParameters(
-            self, {"limits": (GustLimits, ""), "settings": (DisturbanceSettings, "")},
-            read_only=("publish_on_clock", "publish_rate_hz", "schedule_enabled", "schedule_start_s"),
-            on_change=self._on_params,
-            extra_known=spec.specs(QuadParams))  # the shared vehicle section of the YAML
+        self.params = SpecParameters(self, DISTURBANCE_NODE, on_change=self._on_params)
         self.settings: DisturbanceSettings = self.params.values["settings"]
         self.field = WindField(self.params.values["limits"])
         self._epoch_ns = 0 if self._on_sim_time() else self.get_clock().now().nanoseconds

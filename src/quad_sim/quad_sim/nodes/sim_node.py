@@ -44,15 +44,12 @@ from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.physics.dynamics import QuadSim
 from quad_sim.physics.frames import rotate_world_to_body
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
-from quad_sim.runtime import AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
+from quad_sim.runtime import SIM_NODE, AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
 from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
-# Read once at start-up: a runtime change is refused rather than ignored.
-_READ_ONLY = ("time_mode", "rate_hz", "clock_decimation", "start_on_first_command", "initial_x_m",
-              "initial_y_m", "initial_z_m", "initial_yaw_rad")
 _WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
 _RESEND_S = 0.1  # lockstep: send the waiting sample again this often [s]
 _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input [m/s]
@@ -61,8 +58,7 @@ _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input
 class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("sim_node")
-        self.params = SpecParameters(self, {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
-                                     read_only=_READ_ONLY, on_change=self._on_params)
+        self.params = SpecParameters(self, SIM_NODE, on_change=self._on_params)
         self.settings: SimSettings = self.params.values["sim"]
         self.exit_status = 0
         self._build_sim(self.params.values["quad"])

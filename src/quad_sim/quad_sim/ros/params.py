@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
-from typing import Any, Callable, Iterable, Optional, Type, TypeVar
+from typing import Any, Callable, Optional
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange,
                                 ParameterDescriptor, SetParametersResult)
@@ -20,11 +20,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from quad_sim import spec
-
-T = TypeVar("T")
-
-# Parameters every rclpy node may receive that no core declares.
-_ALWAYS_ALLOWED = {"use_sim_time", "start_type_description_service"}
 
 
 class ConfigError(Exception):
@@ -50,20 +45,14 @@ def _ros_value(value: Any) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
-def _py_value(value: Any) -> Any:
-    if isinstance(value, (list, tuple)) or type(value).__name__ == "array":
-        return tuple(value)
-    return value
-
-
 class SpecParameters:
     """Declares one or more parameter dataclasses on a node and keeps them valid.
 
     Args:
         node: the node.
-        groups: name -> (dataclass type, prefix). Parameter names are
-            ``prefix + field`` (prefix may be "").
-        read_only: field names that cannot change after start-up.
+        node_spec: its groups, read-only fields and accepted names
+            (:class:`quad_sim.spec.NodeSpec`, which also validates a params
+            file without ROS, with the same messages).
         on_change: called with the name of a group and its new validated
             instance after a runtime change was accepted.
 
@@ -71,20 +60,17 @@ class SpecParameters:
     raise :class:`ConfigError` naming the parameter.
     """
 
-    def __init__(self, node: Node, groups: dict[str, tuple[Type[Any], str]], *,
-                 read_only: Iterable[str] = (),
-                 on_change: Optional[Callable[[str, Any], None]] = None,
-                 extra_known: Iterable[str] = ()) -> None:
+    def __init__(self, node: Node, node_spec: spec.NodeSpec, *,
+                 on_change: Optional[Callable[[str, Any], None]] = None) -> None:
         self._node = node
-        self._groups = groups
+        self._spec = node_spec
         self._on_change = on_change
-        self._read_only = set(read_only)
+        self._read_only = set(node_spec.read_only)
         self.values: dict[str, Any] = {}
-        self._names: dict[str, tuple[str, str]] = {}  # ros name -> (group, field)
-        for group, (cls, prefix) in groups.items():
+        self._names = node_spec.names()  # ros name -> (group, field)
+        for group, (cls, prefix) in node_spec.groups.items():
             for field_name, (f, meta) in spec.specs(cls).items():
                 ros_name = prefix + field_name
-                self._names[ros_name] = (group, field_name)
                 default = spec.default_of(f)
                 try:
                     node.declare_parameter(ros_name, _ros_value(default),
@@ -93,30 +79,22 @@ class SpecParameters:
                 except Exception as exc:  # rclpy raises several types here
                     raise ConfigError(f"parameter '{ros_name}': {exc}") from None
             self.values[group] = self._build(group)
-        self._check_unknown(set(extra_known))
+        overrides = getattr(node, "_parameter_overrides", {}) or {}
+        try:
+            node_spec.check_names(list(overrides))
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
         node.add_on_set_parameters_callback(self._on_set)
 
     def _build(self, group: str, overrides: Optional[dict[str, Any]] = None) -> Any:
-        cls, prefix = self._groups[group]
-        kwargs = {}
-        for field_name in spec.specs(cls):
-            value = self._node.get_parameter(prefix + field_name).value
-            if overrides and prefix + field_name in overrides:
-                value = overrides[prefix + field_name]
-            kwargs[field_name] = _py_value(value)
+        _, prefix = self._spec.groups[group]
+        values = {name: self._node.get_parameter(name).value
+                  for name, (g, _) in self._names.items() if g == group}
+        values.update(overrides or {})
         try:
-            return cls(**kwargs)
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(_with_prefix(str(exc), prefix)) from None
-
-    def _check_unknown(self, extra_known: set[str]) -> None:
-        overrides = getattr(self._node, "_parameter_overrides", {}) or {}
-        known = set(self._names) | _ALWAYS_ALLOWED | extra_known
-        for name in overrides:
-            if name in known or name.startswith("qos_overrides."):
-                continue
-            raise ConfigError(spec.unknown_name_message(name, known)
-                              + f" for node '{self._node.get_name()}'")
+            return self._spec.build_group(group, values)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
         touched: dict[str, dict[str, Any]] = {}
@@ -127,7 +105,7 @@ class SpecParameters:
             if field_name in self._read_only:
                 return SetParametersResult(successful=False,
                                            reason=f"parameter '{p.name}' is read-only after start-up")
-            touched.setdefault(group, {})[p.name] = _py_value(p.value)
+            touched.setdefault(group, {})[p.name] = spec.py_value(p.value)
         candidates = {}
         for group, overrides in touched.items():
             try:
@@ -141,12 +119,6 @@ class SpecParameters:
             if self._on_change is not None:
                 self._on_change(group, value)
         return SetParametersResult(successful=True)
-
-
-def _with_prefix(message: str, prefix: str) -> str:
-    if prefix and "parameter '" in message:
-        return message.replace("parameter '", "parameter '" + prefix, 1)
-    return message
 
 
 def fields_of(instance: Any) -> dict[str, Any]:

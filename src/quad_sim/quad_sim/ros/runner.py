@@ -14,9 +14,7 @@ problem; any other exception propagates (status 1 with a traceback).
 
 from __future__ import annotations
 
-import signal
 import sys
-import threading
 from typing import Callable, Optional
 
 import rclpy
@@ -25,21 +23,10 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from quad_sim.ros.params import ConfigError
+from quad_sim.ros.stop import install_stop_handlers
 
 EXIT_CONFIG_ERROR = 2
 _SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
-
-
-def install_stop_handlers() -> threading.Event:
-    """SIGINT and SIGTERM set the returned event (and do nothing else)."""
-    stop = threading.Event()
-
-    def request_stop(signum, frame) -> None:
-        stop.set()
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    return stop
 
 
 def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
