@@ -10,7 +10,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 EXECUTABLES = {
     "quad_sim": ["sim_node", "disturbance_node"],
-    "fuzzy_hover_control": ["controller_node", "hover_bringup", "hover_results", "hover_record", "hover_tune"],
+    "fuzzy_hover_control": ["controller_node", "hover_bringup", "hover_results", "hover_record",
+                            "hover_tune"],
 }
 
 

@@ -13,7 +13,6 @@ import random
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
 
 skfuzzy = pytest.importorskip("skfuzzy")
 from skfuzzy import control as ctrl  # noqa: E402

@@ -100,16 +100,20 @@ def check_value(name: str, value: Any, meta: ParamMeta, default: Any) -> None:
         if (meta.low is not None and value < meta.low) or (meta.high is not None and value > meta.high):
             raise ValueError(f"parameter '{name}' = {value!r} is outside its range {meta.range_text()}")
     elif isinstance(default, tuple):
-        if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
-            raise ValueError(f"parameter '{name}': expected a list, got {value!r}")
-        for i, v in enumerate(value):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"parameter '{name}'[{i}]: expected a finite number, got {v!r}")
-            if (meta.low is not None and v < meta.low) or (meta.high is not None and v > meta.high):
-                raise ValueError(
-                    f"parameter '{name}'[{i}] = {v!r} is outside its range {meta.range_text()}")
+        _check_list(name, value, meta)
     if meta.choices is not None and value not in meta.choices:
         raise ValueError(f"parameter '{name}' = {value!r} is not {meta.range_text()}")
+
+
+def _check_list(name: str, value: Any, meta: ParamMeta) -> None:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+        raise ValueError(f"parameter '{name}': expected a list, got {value!r}")
+    for i, v in enumerate(value):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise ValueError(f"parameter '{name}'[{i}]: expected a finite number, got {v!r}")
+        if (meta.low is not None and v < meta.low) or (meta.high is not None and v > meta.high):
+            raise ValueError(
+                f"parameter '{name}'[{i}] = {v!r} is outside its range {meta.range_text()}")
 
 
 def validate(obj: Any) -> None:

@@ -272,7 +272,8 @@ def test_stale_policy_hover_holds_vertical_speed_min_sinks_hold_keeps_climbing(r
           + ", ".join(f"{p} {a:+.3f} m/s^2" for p, a in acc.items()))
     min_a = 4.0 * P.thrust_coeff_n_s2 * W_MIN ** 2 / P.mass_kg - P.gravity_m_s2
     assert abs(acc["hover"]) < 0.3
-    assert acc["min"] < 0.75 * min_a  # sinking near the min-thrust rate (drag and a busy machine take a little)
+    # sinking near the min-thrust rate (drag and a busy machine take a little)
+    assert acc["min"] < 0.75 * min_a
     assert acc["hold"] > 1.5
 
 

@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Optional
 
 import yaml
 
@@ -69,7 +69,8 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="controller to fly; 'all' flies each in turn (default: %(default)s)")
     ap.add_argument("--duration", type=float, help="override the scenario's duration [s]")
     ap.add_argument("--lockstep", action="store_true",
-                    help="the sim is the clock and waits for every command: repeatable, as fast as the loop runs")
+                    help="the sim is the clock and waits for every command: repeatable, as fast as "
+                         "the loop runs")
     ap.add_argument("--namespace", default="", help="namespace of the vehicle (e.g. quad1)")
     ap.add_argument("--vehicles", type=int, default=1,
                     help="fly N vehicles, each in its own namespace quad1..quadN")
@@ -160,7 +161,6 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     from rclpy.signals import SignalHandlerOptions
 
     from fuzzy_hover_control.mission.recorder import RunMonitor
-    from quad_sim.ros import topics
 
     overrides = out_dir / f"params-{kind}.yaml"
     overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep)))
@@ -178,7 +178,8 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     executor = SingleThreadedExecutor()
     executor.add_node(monitor)
     group = ProcessGroup()
-    echo = (lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet else (lambda line: True)
+    echo = ((lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet
+            else (lambda line: True))
     failed: Optional[str] = None
     try:
         failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,

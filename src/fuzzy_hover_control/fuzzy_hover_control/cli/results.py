@@ -65,10 +65,12 @@ def generate(root: Path, docs: Path) -> str:
             metrics[label] = evaluate(traces[label], sc)
         png = plot_mission({k: traces[k] for k in ("fuzzy_pd", TUNED, "pd (loop shaping)", "pid")},
                            sc, docs / f"{name}.png")
-        parts.append(f"**{name}**: {sc.description}\n\n{table(sc, metrics, quad=quad, markdown=True, paper_for=PAPER_FOR)}"
+        tab = table(sc, metrics, quad=quad, markdown=True, paper_for=PAPER_FOR)
+        parts.append(f"**{name}**: {sc.description}\n\n{tab}"
                      f"\n\n![{name}]({png.relative_to(root).as_posix()})")
     lin = plot_linear_analysis(docs / "linear_analysis.png", quad)
-    parts.append(f"Linearised loop (the paper's Figures 3 and 4):\n\n![linear]({lin.relative_to(root).as_posix()})")
+    parts.append("Linearised loop (the paper's Figures 3 and 4):\n\n"
+                 f"![linear]({lin.relative_to(root).as_posix()})")
     return "\n\n".join(parts)
 
 

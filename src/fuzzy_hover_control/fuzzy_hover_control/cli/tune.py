@@ -248,7 +248,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     weights = tuning.CostWeights(robust_draws=args.robust_draws)
     tuner = tuning.Tuner(scenarios, settings, quad, weights=weights, checkpoint=checkpoint,
                          log=say, base=base)
-    say(f"tuning on {', '.join(names)}: population {tuner.solver.num_population_members}, "
+    say(f"tuning on {', '.join(names)}: population {tuner.population_size}, "
         f"{settings.generations} generations, seed {settings.seed}; {describe(base)}; "
         f"checkpoint {checkpoint}")
     interrupted = False

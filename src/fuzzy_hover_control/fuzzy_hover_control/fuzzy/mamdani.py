@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import math
 import timeit
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any, Mapping, Sequence
 
 from fuzzy_hover_control.fuzzy.membership import MembershipFunction, make_set
 
@@ -91,8 +91,8 @@ def envelope(polys: Sequence[Vertices]) -> Vertices:
     for x0, x1 in zip(xs, xs[1:]):
         lines = []
         for k, p in enumerate(polys):
-            ptr[k], l, r = _value_on(p, ptr[k], x0, x1)
-            lines.append((l, r - l))  # value at t = 0 and slope in t in [0, 1]
+            ptr[k], left, right = _value_on(p, ptr[k], x0, x1)
+            lines.append((left, right - left))  # value at t = 0 and slope in t in [0, 1]
         cur = max(range(len(lines)), key=lambda k: lines[k])
         t = 0.0
         while True:

@@ -23,7 +23,8 @@ from quad_sim.physics.dynamics import QuadSim
 from quad_sim.vehicle import QuadParams
 from quad_sim.wind import GustLimits, WindField, make_gust
 
-from fuzzy_hover_control.mission.metrics import DisturbanceMetrics, StepMetrics, disturbance_metrics, step_metrics
+from fuzzy_hover_control.mission.metrics import (DisturbanceMetrics, StepMetrics, disturbance_metrics,
+                                                 step_metrics)
 from fuzzy_hover_control.mission.scenario import Scenario
 
 

@@ -32,11 +32,10 @@ Cost (per scenario, summed over the scenarios tuned; :class:`CostWeights`)
 T_opt is :func:`.metrics.time_optimal_climb_s` (3.116 s for 8 m, 1.102 s for
 1 m); settling uses the 2 % band, ITAE and overshoot the step up to the gust.
 
-The optimiser is scipy's differential evolution (the solver class that
-``scipy.optimize.differential_evolution`` wraps, stepped one generation at a
-time so that each generation can be reported and checkpointed): fixed seed,
-``updating='deferred'`` and ``vectorized=True`` -- a whole generation is one
-:func:`.batch.simulate` call per scenario, one vehicle per candidate.
+The optimiser is differential evolution (:mod:`.evolution`, DE/best/1/bin,
+stepped one generation at a time so that each generation can be reported and
+checkpointed): fixed seed, deferred updating -- a whole generation is one
+:func:`.fleet.simulate` call per scenario, one vehicle per candidate.
 """
 
 from __future__ import annotations
@@ -44,16 +43,17 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import time
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 import numpy as np
-from scipy.optimize._differentialevolution import DifferentialEvolutionSolver
 
 from quad_sim.vehicle import QuadParams
 
 from fuzzy_hover_control.flight.batch_controllers import BatchFuzzyPD
 from fuzzy_hover_control.mission import robustness
+from fuzzy_hover_control.mission.evolution import DifferentialEvolution
 from fuzzy_hover_control.mission.fleet import metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission.headless import evaluate
@@ -336,7 +336,7 @@ class Tuner:
     """Differential evolution over :data:`SPACE` with a JSON checkpoint after
     every generation. ``run()`` continues from the checkpoint if ``resume``."""
 
-    VERSION = 3   # 2: the solver's sample-index permutation; 3: the base structure
+    VERSION = 4   # 3: the base structure; 4: our own DE loop (mission.evolution)
 
     def __init__(self, scenarios: Sequence[Scenario], settings: TuneSettings = TuneSettings(),
                  quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
@@ -357,17 +357,17 @@ class Tuner:
         self.generation = 0
         self.history: list[str] = []
         s = settings
-        self._rng = np.random.default_rng(s.seed)
-        self.solver = DifferentialEvolutionSolver(
-            self._objective, BOUNDS, strategy=s.strategy, maxiter=s.generations,
-            popsize=s.popsize, tol=s.tol, mutation=s.mutation, recombination=s.recombination,
-            rng=self._rng, polish=False, init="latinhypercube", updating="deferred",
-            x0=None if s.x0 is None else np.asarray(s.x0, dtype=float),
-            workers=1, vectorized=True)
+        self.de = DifferentialEvolution(
+            self._objective, BOUNDS, popsize=s.popsize, seed=s.seed, mutation=s.mutation,
+            recombination=s.recombination, strategy=s.strategy, x0=s.x0)
 
-    # -- objective: x has shape (D, S) (vectorised) --
+    @property
+    def population_size(self) -> int:
+        return self.de.size
+
+    # -- objective: the points of a generation, shape (S, D) --
     def _objective(self, x: np.ndarray) -> np.ndarray:
-        cols = np.atleast_2d(np.asarray(x).T) if np.ndim(x) == 2 else np.atleast_2d(x)
+        cols = np.atleast_2d(x)
         params = [params_from_vector(c, self.base) for c in cols]
         costs, info = evaluate_candidates(params, self.scenarios, self.quad, self.weights,
                                           self.dt_s)
@@ -384,7 +384,7 @@ class Tuner:
 
     @property
     def best_x(self) -> np.ndarray:
-        return self.solver.x
+        return self.de.x
 
     @property
     def best_params(self) -> FuzzyPDParams:
@@ -392,28 +392,19 @@ class Tuner:
 
     @property
     def best_cost(self) -> float:
-        return float(self.solver.population_energies[0])
+        return self.de.cost
 
     def best_info(self) -> dict:
         key = tuple(float(v) for v in self.best_x)
         if key not in self._info:
-            self._objective(np.asarray(self.best_x)[:, None])
+            self._objective(np.asarray(self.best_x)[None, :])
         return self._info[key][1]
 
     # -- checkpoint --
     def save(self) -> None:
         if self.checkpoint is None:
             return
-        sv = self.solver
-        data = {"config": self._config(), "generation": self.generation, "nfev": sv._nfev,
-                "population": sv.population.tolist(),
-                "energies": sv.population_energies.tolist(),
-                "rng_state": self._rng.bit_generator.state,
-                # best1bin draws its donors by shuffling this index array *in
-                # place* (_select_samples), so its order carries from one
-                # generation to the next: without it a resume is not bit-identical.
-                "population_index": sv._random_population_index.tolist(),
-                "scale": np.asarray(sv.scale, dtype=float).tolist(),
+        data = {"config": self._config(), "generation": self.generation, "de": self.de.state(),
                 "history": self.history}
         tmp = self.checkpoint.with_suffix(".tmp")
         tmp.parent.mkdir(parents=True, exist_ok=True)
@@ -421,20 +412,13 @@ class Tuner:
         tmp.replace(self.checkpoint)
 
     def load(self) -> None:
+        if self.checkpoint is None:
+            raise ValueError("no checkpoint to resume from")
         data = json.loads(self.checkpoint.read_text())
-        if json.loads(json.dumps(self._config())) != data["config"]:
+        if json.loads(json.dumps(self._config())) != data.get("config"):
             raise ValueError(f"{self.checkpoint}: written by a tuning with other settings, "
                              "scenarios or bounds; delete it or drop --resume")
-        sv = self.solver
-        sv.population = np.array(data["population"], dtype=float)
-        sv.population_energies = np.array(data["energies"], dtype=float)
-        sv.feasible = np.ones(sv.num_population_members, bool)
-        sv.constraint_violation = np.zeros((sv.num_population_members, 1))
-        sv._nfev = int(data["nfev"])
-        sv._random_population_index = np.array(data["population_index"], dtype=int)
-        sv.scale = (tuple(data["scale"]) if isinstance(data["scale"], list)
-                    else float(data["scale"]))   # redrawn each generation when dithering
-        self._rng.bit_generator.state = data["rng_state"]
+        self.de.restore(data["de"])
         self.generation = int(data["generation"])
         self.history = list(data["history"])
 
@@ -442,30 +426,26 @@ class Tuner:
     def run(self, resume: bool = False, stop_after: Optional[int] = None) -> FuzzyPDParams:
         """Run the generations left (up to ``stop_after`` more, for tests).
         KeyboardInterrupt stops after the last finished generation; the best
-        so far is kept in the solver (and in the checkpoint)."""
+        so far is kept (and in the checkpoint)."""
         if resume and self.checkpoint is not None and self.checkpoint.is_file():
             self.load()
             self.log(f"resumed at generation {self.generation} from {self.checkpoint}")
-        sv = self.solver
-        if self.generation == 0 and np.all(np.isinf(sv.population_energies)):
-            import time
+        if self.generation == 0 and np.all(np.isinf(self.de.energies)):
             t0 = time.perf_counter()
-            sv.population_energies[:] = sv._calculate_population_energies(sv.population)
-            sv._promote_lowest_energy()
+            self.de.initialise()
             self._report(time.perf_counter() - t0)
             self.save()
         done = 0
-        import time
         while self.generation < self.settings.generations:
             if stop_after is not None and done >= stop_after:
                 break
             t0 = time.perf_counter()
-            next(sv)
+            self.de.step()
             self.generation += 1
             done += 1
             self._report(time.perf_counter() - t0)
             self.save()
-            if self.settings.tol > 0.0 and sv.converged():
+            if self.settings.tol > 0.0 and self.de.converged(self.settings.tol):
                 self.log("converged")
                 break
         return self.best_params
@@ -584,7 +564,6 @@ def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
                  step=settings.step)
     log(f"polish start  cost {state['cost']:.4f}  {summary_line(info[0])}")
     step = settings.step
-    import time
     for it in range(1, settings.iterations + 1):
         if step < settings.min_step:
             log(f"polish: step {step:.4g} < {settings.min_step:g}, stop")

@@ -18,12 +18,10 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Float64
 
-from fuzzy_hover_control.flight.controllers import (FuzzyPDParams, PDParams, PIDParams,
-                                                  make_controller)
+from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.flight.supervisor import (CONTROLLER_NODE, AltitudeSupervisor,
                                                    ControllerSettings, Decision)
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
-from quad_sim.vehicle import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_s
 from quad_sim.ros.params import SpecParameters

@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hover_msgs.srv import TriggerGust
-from quad_sim.wind import (DISTURBANCE_NODE, DisturbanceSettings, GustLimits, GustRequestError, WindField,
+from quad_sim.wind import (DISTURBANCE_NODE, DisturbanceSettings, GustRequestError, WindField,
                                 describe, make_gust)
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
@@ -51,8 +51,10 @@ class DisturbanceNode(Node):
             self._schedule(make_gust(s.default_gust_speed_m_s, s.default_gust_duration_s,
                                      s.default_gust_shape, start_delay_s=s.schedule_start_s,
                                      now_s=0.0, limits=self.field.limits))
+        rate = ("every /clock tick" if self.settings.publish_on_clock
+                else f"{self.settings.publish_rate_hz} Hz")
         self.get_logger().info(
-            f"ready: wind at {'every /clock tick' if self.settings.publish_on_clock else str(self.settings.publish_rate_hz) + ' Hz'}, "
+            f"ready: wind at {rate}, "
             f"gusts up to {self.field.limits.max_gust_speed_m_s:g} m/s for up to "
             f"{self.field.limits.max_gust_duration_s:g} s"
             + (f", scheduled: {describe(self.field.profiles[0])}" if self.field.profiles else ""))

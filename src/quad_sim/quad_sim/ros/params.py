@@ -68,6 +68,14 @@ class SpecParameters:
         self._read_only = set(node_spec.read_only)
         self.values: dict[str, Any] = {}
         self._names = node_spec.names()  # ros name -> (group, field)
+        # The params files' values, checked first by the spec itself: the same
+        # check and the same message as without ROS (NodeSpec.build, used by
+        # the headless runs), before rclpy checks the descriptors' ranges.
+        overrides = getattr(node, "_parameter_overrides", {}) or {}
+        try:
+            node_spec.build({name: p.value for name, p in overrides.items()})
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
         for group, (cls, prefix) in node_spec.groups.items():
             for field_name, (f, meta) in spec.specs(cls).items():
                 ros_name = prefix + field_name
@@ -79,11 +87,6 @@ class SpecParameters:
                 except Exception as exc:  # rclpy raises several types here
                     raise ConfigError(f"parameter '{ros_name}': {exc}") from None
             self.values[group] = self._build(group)
-        overrides = getattr(node, "_parameter_overrides", {}) or {}
-        try:
-            node_spec.check_names(list(overrides))
-        except ValueError as exc:
-            raise ConfigError(str(exc)) from None
         node.add_on_set_parameters_callback(self._on_set)
 
     def _build(self, group: str, overrides: Optional[dict[str, Any]] = None) -> Any:
