@@ -26,6 +26,7 @@ from std_msgs.msg import Float64
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
+from quad_sim.ros.inputs import subscribe_input
 
 # (topic, type, QoS) recorded for every vehicle namespace.
 VEHICLE_TOPICS = (
@@ -35,7 +36,7 @@ VEHICLE_TOPICS = (
     (topics.MOTOR_SPEEDS, MotorSpeeds, topics.RECORD_QOS),
     (topics.CONTROLLER_STATE, ControllerState, topics.RECORD_QOS),
     (topics.WIND, Vector3Stamped, topics.RECORD_QOS),  # depth 2000 reader: no sample lost
-    (topics.ALTITUDE_SETPOINT, Float64, topics.LATCHED_QOS),
+    (topics.ALTITUDE_SETPOINT, Float64, None),  # None: latched and plain publishers (subscribe_input)
 )
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
                "int32", "uint32", "int64", "uint64", "string", "wstring"}
@@ -139,7 +140,10 @@ class Recorder(Node):
             if watch and topic in self._pending:
                 self._check_done(topic, deserialize_message(data, msg_type).header.stamp)
 
-        self._subs.append(self.create_subscription(msg_type, topic, callback, qos, raw=True))
+        if qos is None:
+            self._subs.extend(subscribe_input(self, msg_type, topic, callback, raw=True))
+        else:
+            self._subs.append(self.create_subscription(msg_type, topic, callback, qos, raw=True))
 
     def _check_done(self, topic: str, stamp) -> None:
         """With --until-s: finish once every stream has a sample that late."""

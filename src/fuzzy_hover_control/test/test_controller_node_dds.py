@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 from rcl_interfaces.srv import SetParameters
+from rclpy.duration import Duration
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64
 
@@ -261,6 +262,46 @@ def test_one_command_per_sample_with_its_stamp(ros, hover_yaml):
     for c in cmds:
         assert len(c.rotor_speeds_rad_s) == 4 and len(set(c.rotor_speeds_rad_s)) == 1
         assert c.header.frame_id == topics.BODY_FRAME
+
+
+def test_setpoint_reached_by_default_qos_publishers_and_by_a_latched_one(ros, hover_yaml):
+    """The setpoint as users send it: `ros2 topic pub` with the command line's default QoS
+    (reliable, volatile, depth 10), once or at a rate; and a latched publisher, whose value
+    reaches a controller started after it published, and whose later samples count once."""
+    latched = ros.node.create_publisher(Float64, topics.ALTITUDE_SETPOINT, topics.LATCHED_QOS)
+    latched.publish(Float64(data=2.5))  # before the controller exists
+    ctrl = start_controller(ros, hover_yaml, target_altitude_m=0.0)
+    feed = AltitudeFeed(ros)
+    feed.probe()
+    ros.spin_until(lambda: "new setpoint 2.5 m" in ctrl.output(), 10.0,
+                   "the latched setpoint taken by the controller that started later")
+    assert feed.send(200, 0, 0.0).setpoint_m == 2.5
+
+    plain = ros.node.create_publisher(Float64, topics.ALTITUDE_SETPOINT, topics.PLAIN_QOS)
+    ros.spin_until(lambda: plain.get_subscription_count() >= 1, 10.0,
+                   "the controller matched by a default-QoS publisher")
+    plain.publish(Float64(data=3.0))  # ros2 topic pub --once
+    assert plain.wait_for_all_acked(Duration(seconds=5.0))
+    ros.spin_until(lambda: "new setpoint 3 m" in ctrl.output(), 5.0, "the --once setpoint applied")
+    assert feed.send(200, 2_000_000, 0.0).setpoint_m == 3.0
+
+    for k in range(5):  # ros2 topic pub -r 10
+        plain.publish(Float64(data=4.0))
+        ros.spin_for(0.1)
+    ros.spin_until(lambda: ctrl.output().count("new setpoint 4 m") == 5, 5.0,
+                   "each sample of the rate publisher applied once")
+    assert feed.send(200, 4_000_000, 0.0).setpoint_m == 4.0
+
+    # A latched publisher's sample arrives on both subscriptions and is applied once.
+    latched.publish(Float64(data=1.5))
+    assert latched.wait_for_all_acked(Duration(seconds=5.0))
+    ros.spin_until(lambda: "new setpoint 1.5 m" in ctrl.output(), 5.0, "the latched live sample")
+    assert feed.send(200, 6_000_000, 0.0).setpoint_m == 1.5
+    assert feed.send(200, 8_000_000, 0.0).setpoint_m == 1.5
+    assert ctrl.output().count("new setpoint 1.5 m") == 1
+    assert ctrl.output().count("new setpoint 2.5 m") == 1
+    assert ctrl.output().count("new setpoint 3 m") == 1
+    assert ctrl.alive()
 
 
 def test_hostile_altitude_never_crashes_nor_leaks_nonfinite(ros, hover_yaml):

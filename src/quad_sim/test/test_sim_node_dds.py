@@ -421,11 +421,16 @@ def test_runtime_parameter_changes_are_checked(ros, hover_yaml):
 
 # ------------------------------------------------------------------ 7. wind effect
 
-def test_upward_wind_lifts_a_held_vehicle_and_ends_after_wind_timeout(ros, hover_yaml, tmp_path):
+@pytest.mark.parametrize("publisher", ["latched", "plain"])
+def test_upward_wind_lifts_a_held_vehicle_and_ends_after_wind_timeout(ros, hover_yaml, tmp_path,
+                                                                      publisher):
+    """Wind from a latched publisher (the disturbance node's QoS) or from a plain one
+    (`ros2 topic pub` with the command line's default QoS) lifts the vehicle alike."""
     extra = override(tmp_path, "wind", initial_z_m=2.0, wind_timeout_s=0.5)
     ros.start("sim_node", "--params-file", str(extra), params_file=hover_yaml)
     v = Vehicle(ros, law=pd_law(2.0, kp=100.0, kd=80.0))
-    wind_pub = ros.node.create_publisher(Vector3Stamped, topics.WIND, topics.LATCHED_QOS)
+    qos = topics.LATCHED_QOS if publisher == "latched" else topics.PLAIN_QOS
+    wind_pub = ros.node.create_publisher(Vector3Stamped, topics.WIND, qos)
     v.wait_connected()
     ros.spin_until(lambda: wind_pub.get_subscription_count() >= 1, 10.0, "the sim's wind subscription")
     ros.spin_until(lambda: v.t_s >= 0.3, 5.0, "0.3 s of hover")
@@ -444,7 +449,7 @@ def test_upward_wind_lifts_a_held_vehicle_and_ends_after_wind_timeout(ros, hover
     blow(6.0, 1.5)
     t_stop = v.samples[-1][0]
     peak = max(z for _, z, _ in v.samples)
-    # Nothing published now: the latched 6 m/s is the sim's last word on the wind.
+    # Nothing published now: the last 6 m/s sample is the sim's last word on the wind.
     ros.spin_until(lambda: ns_s(v.samples[-1][0] - t_stop) >= 3.0, 10.0, "3 s after the wind stopped")
     after = v.since(t_stop)
     z_end = after[-1][1]

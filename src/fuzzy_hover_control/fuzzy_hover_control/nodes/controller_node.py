@@ -1,7 +1,8 @@
 """controller_node: altitude in, four rotor speeds out.
 
 Subscribes ``altitude`` (hover_msgs/Altitude) and ``altitude_setpoint``
-(std_msgs/Float64, m); publishes one ``motor_speeds`` command
+(std_msgs/Float64, m; reached by a latched publisher and by a plain
+``ros2 topic pub`` alike, see :mod:`quad_sim.ros.inputs`); publishes one ``motor_speeds`` command
 (hover_msgs/MotorSpeeds, stamped with the answered sample's stamp) per
 altitude sample, and ``controller_state`` (hover_msgs/ControllerState) with
 it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
@@ -25,6 +26,7 @@ from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.core.params import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_s
+from quad_sim.ros.inputs import subscribe_input
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
@@ -42,8 +44,8 @@ class ControllerNode(Node):
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
                                                 topics.STREAM_PUB_QOS)
         self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
-        self.create_subscription(Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint,
-                                 topics.LATCHED_QOS)
+        # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
+        subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
         self._watchdog = None
         self._start_watchdog()
 

@@ -79,7 +79,8 @@ class SimNode(Node):
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
         self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS)
-        self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.LATCHED_QOS)
+        # PLAIN_QOS matches the latched disturbance node and a plain `ros2 topic pub` alike.
+        self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.PLAIN_QOS)
 
         s = self.settings
         self.get_logger().info(

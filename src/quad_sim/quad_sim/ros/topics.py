@@ -27,10 +27,20 @@ STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
 RECORD_QOS = STREAM_PUB_QOS
 
 # Slow state whose latest value matters to late joiners (setpoint, wind):
-# latched, like a parameter.
+# published latched, like a parameter.
 LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# What a plain `ros2 topic pub` offers (rclpy's default profile): reliable,
+# volatile, depth 10. Every input a user may type must accept it: a
+# TRANSIENT_LOCAL reader does not match a VOLATILE writer. The setpoint is read
+# with quad_sim.ros.inputs.subscribe_input (latched and plain writers both
+# reach it); the sim reads wind with PLAIN_QOS alone, since a wind sample
+# expires after wind_timeout_s anyway and needs no history.
+PLAIN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
 
 # /clock, published by sim_node in both time modes (sim time).
 CLOCK_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
