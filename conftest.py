@@ -10,6 +10,7 @@ endpoints, received messages) with timeouts, never fixed sleeps.
 
 from __future__ import annotations
 
+import ast
 import os
 import shutil
 import signal
@@ -24,6 +25,32 @@ from quad_sim.ros.domains import domain_env, reserve_domain
 
 ROOT = Path(__file__).resolve().parent
 CONFIG = ROOT / "config"
+NO_ROS = os.environ.get("HOVER_NO_ROS") == "1"   # set by tools/no_ros (make test-no-ros)
+
+
+def _imports_ros_at_module_level(path: Path) -> bool:
+    """True if a test module imports rclpy, an interface package or a module of
+    ours that does (quad_sim.ros.*, the nodes, the recorder), outside functions."""
+    tree = ast.parse(path.read_text(), str(path))
+    names = []
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.append(node.module)
+    ros_free = ("quad_sim.ros.domains", "quad_sim.ros.stop")
+    return any((n.split(".")[0] in ("rclpy", "rcl_interfaces", "builtin_interfaces")
+                or n.split(".")[0].endswith(("_msgs", "_srvs"))
+                or (n.startswith(("quad_sim.ros", "quad_sim.nodes", "fuzzy_hover_control.nodes",
+                                  "fuzzy_hover_control.mission.recorder")) and n not in ros_free))
+               for n in names)
+
+
+def pytest_ignore_collect(collection_path: Path, config):
+    """Without ROS (tools/no_ros), the test modules that need it are not collected."""
+    if NO_ROS and collection_path.suffix == ".py" and collection_path.name.startswith("test_"):
+        return _imports_ros_at_module_level(collection_path) or None
+    return None
 
 
 class NodeProcess:

@@ -46,7 +46,7 @@ def plot(headless_rows, batch: dict, path: Path = BENCH / "cost_growth.png") -> 
         b.set_yscale("log")
         b.legend(fontsize=8)
     else:
-        b.text(0.5, 0.5, "core/batch.py: pending\n(not available at run time)", ha="center",
+        b.text(0.5, 0.5, "mission/fleet.py: pending\n(not available at run time)", ha="center",
                va="center", transform=b.transAxes)
     b.set_xlabel("vehicles N")
     b.set_ylabel("wall time [s]")

@@ -202,7 +202,7 @@ def markdown(r: dict) -> str:
                      f"N = {sc['max_n_holding']} (of {', '.join(str(x['n']) for x in sc['rows'])} tried)", "", ""))
         bt = sc.get("batch", {})
         if bt.get("status") == "measured":
-            rows.append(("", "vectorised batch (core/batch.py throughput)",
+            rows.append(("", "vectorised batch (mission/fleet.py throughput)",
                          ", ".join(f"N={x['n']}: {x['vehicle_sim_s_per_wall_s']:.0f}" for x in bt["rows"])
                          + " vehicle-sim-s per wall-s", "", ""))
         else:

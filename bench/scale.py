@@ -82,7 +82,7 @@ def batch(ns=(1, 10, 100, 1000), sim_seconds: float = 2.0) -> dict:
     fn = getattr(mod, "throughput", None)
     if fn is None:
         return {"status": "pending",
-                "note": "core/batch.py exists but has no throughput(n, sim_seconds) yet; names: "
+                "note": "mission/fleet.py exists but has no throughput(n, sim_seconds) yet; names: "
                         + ", ".join(k for k in dir(mod) if not k.startswith("_"))}
     rows = []
     for n in ns:

@@ -78,7 +78,7 @@ def specs(cls_or_obj: Any) -> dict[str, tuple[dataclasses.Field, ParamMeta]]:
 def default_of(field: dataclasses.Field) -> Any:
     if field.default is not dataclasses.MISSING:
         return field.default
-    return field.default_factory()  # type: ignore[misc]
+    return field.default_factory()  # type: ignore[operator]  # MISSING when no default
 
 
 def check_value(name: str, value: Any, meta: ParamMeta, default: Any) -> None:
@@ -128,7 +128,7 @@ def from_mapping(cls: Type[T], values: Mapping[str, Any], *, strict: bool = True
     Unknown keys raise ValueError (with the closest known name) when ``strict``,
     and are ignored otherwise. Values are range-checked by the class itself.
     """
-    known = {f.name for f in dataclasses.fields(cls)}
+    known = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]  # a dataclass
     unknown = [k for k in values if k not in known]
     if unknown and strict:
         raise ValueError(unknown_name_message(unknown[0], known))

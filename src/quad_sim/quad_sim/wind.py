@@ -40,10 +40,13 @@ GUST_SHAPES: Tuple[str, ...] = ("constant", "one_minus_cosine")
 
 
 class WindProfile(Protocol):
-    """What :class:`WindField` needs from a profile."""
+    """What :class:`WindField` needs from a profile (read-only)."""
 
-    start_s: float
-    end_s: float
+    @property
+    def start_s(self) -> float: ...  # pragma: no cover - protocol
+
+    @property
+    def end_s(self) -> float: ...  # pragma: no cover - protocol
 
     def velocity_at(self, t_s: float) -> Vec3:  # pragma: no cover - protocol
         ...

@@ -30,7 +30,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional
 
 import yaml
 
@@ -125,13 +125,14 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
             "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}
-        ctl = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
+        ctl: dict[str, Any] = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
         if lockstep:
             # A sim on a busy machine may pause between steps; a failsafe would reset the
             # controller and break repeatability. A sim that died still trips it.
             ctl["altitude_timeout_s"] = _LOCKSTEP_WATCHDOG_S
         out[f"{prefix}/controller_node"] = ctl
-        dist = {"publish_on_clock": bool(lockstep and g is not None), "schedule_enabled": g is not None}
+        dist: dict[str, Any] = {"publish_on_clock": bool(lockstep and g is not None),
+                                "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
@@ -326,7 +327,7 @@ def _progress(monitor, scenario: Scenario, t: float) -> None:
 def _trace(altitude, state, wind_samples, scenario: Scenario) -> Trace:
     """A Trace of one vehicle from (stamp, value) samples; one row per distinct stamp."""
     import numpy as np
-    alt = {}
+    alt: dict[float, float] = {}
     for t, z in altitude:
         alt.setdefault(t, z)
     ts = np.array(sorted(t for t in alt if t <= scenario.duration_s + 1e-9))

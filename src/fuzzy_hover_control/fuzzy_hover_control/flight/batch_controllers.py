@@ -83,8 +83,8 @@ class BatchFuzzyPD(BatchController):
 
     def __init__(self, n: int, params: Union[FuzzyPDParams, Sequence[FuzzyPDParams], None] = None,
                  quad: Optional[QuadParams] = None, hover_rad_s=None) -> None:
-        plist = [params or FuzzyPDParams()] if not isinstance(params, (list, tuple)) \
-            else list(params)
+        plist: list[FuzzyPDParams] = (list(params) if isinstance(params, (list, tuple))
+                                      else [params or FuzzyPDParams()])  # type: ignore[list-item]
         if len(plist) not in (1, n):
             raise ValueError(f"need 1 or {n} FuzzyPDParams, got {len(plist)}")
         for name in ("rate_cutoff_hz", "observer_bandwidth_rad_s", "disturbance_feedforward",

@@ -349,7 +349,8 @@ LOOP_SHAPING_DESIGN = {"crossover_rad_s": 0.6436, "phase_margin_deg": 65.62}
 PD_PRESETS = {
     # Corke RTB 9.x sl_quadrotor altitude loop: w = sat(w0 + 40 e - 40 hdot).
     "corke": (40.0, 40.0),
-    "loop_shaping": loop_shaping_gains(**LOOP_SHAPING_DESIGN),
+    "loop_shaping": loop_shaping_gains(LOOP_SHAPING_DESIGN["crossover_rad_s"],
+                                       LOOP_SHAPING_DESIGN["phase_margin_deg"]),
 }
 
 
@@ -473,8 +474,8 @@ def make_controller(kind: str, params: Any = None, quad: Optional[QuadParams] = 
                     **overrides: Any) -> _AltitudeController:
     """Controller ``kind`` ('fuzzy_pd', 'pd', 'pid') from a params dataclass,
     a YAML-like mapping, or keyword overrides (e.g. ``preset='corke'``)."""
-    classes = {"fuzzy_pd": (FuzzyPD, FuzzyPDParams), "pd": (PD, PDParams),
-               "pid": (PID, PIDParams)}
+    classes: dict[str, tuple[Any, Any]] = {"fuzzy_pd": (FuzzyPD, FuzzyPDParams), "pd": (PD, PDParams),
+                                           "pid": (PID, PIDParams)}
     if kind not in classes:
         raise ValueError(f"controller kind {kind!r} is not one of {CONTROLLER_KINDS}")
     cls, pcls = classes[kind]

@@ -237,10 +237,10 @@ class SisoMamdani:
 
     def _check_coverage(self) -> None:
         lo, hi = self.input_range
-        pts = {lo, hi}
+        inner = {lo, hi}
         for s in self.input_sets:
-            pts.update(p for p in (s.a, s.b, s.c, s.d) if lo < p < hi)
-        pts = sorted(pts)
+            inner.update(p for p in (s.a, s.b, s.c, s.d) if lo < p < hi)
+        pts = sorted(inner)
         probe = pts + [0.5 * (u + v) for u, v in zip(pts, pts[1:])]
         for x in probe:
             if max(max((m(x) for m in f), default=0.0) for f in self._firing) <= 0.0:

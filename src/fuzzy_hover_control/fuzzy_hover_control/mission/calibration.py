@@ -25,8 +25,13 @@ from fuzzy_hover_control.mission.scenario import Scenario
 def gust_peak_m(scenario: Scenario, speed_m_s: float, kind: str = "fuzzy_pd",
                 quad: Optional[QuadParams] = None) -> float:
     """Peak deviation [m] caused by the scenario's gust at ``speed_m_s``."""
+    if scenario.gust is None:
+        raise ValueError(f"scenario {scenario.name!r} has no gust to calibrate")
     sc = dataclasses.replace(scenario, gust=dataclasses.replace(scenario.gust, speed_m_s=speed_m_s))
-    return evaluate(fly(sc, make_controller(kind, quad=quad), quad), sc).gust.peak_deviation_m
+    gust = evaluate(fly(sc, make_controller(kind, quad=quad), quad), sc).gust
+    if gust is None:
+        raise ValueError(f"scenario {scenario.name!r}: the gust left no deviation to measure")
+    return gust.peak_deviation_m
 
 
 def calibrate_gust_speed(scenario: Scenario, target_peak_m: float = 1.0,

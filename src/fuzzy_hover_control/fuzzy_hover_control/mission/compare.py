@@ -12,11 +12,11 @@ values, followed by the fuzzy-part evaluation time.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Optional
+from typing import Any, NamedTuple, Optional
 
 from quad_sim.vehicle import QuadParams
 
-from fuzzy_hover_control.flight.controllers import loop_shaping_gains, make_controller
+from fuzzy_hover_control.flight.controllers import FuzzyPD, FuzzyPDParams, loop_shaping_gains, make_controller
 from fuzzy_hover_control.mission.headless import evaluate as evaluate_run
 from fuzzy_hover_control.mission.headless import fly
 from fuzzy_hover_control.fuzzy.mamdani import benchmark
@@ -31,7 +31,7 @@ DT_S = 0.002  # the sim's step at rate_hz = 500 [s]
 SETPOINTS_M = (1.0, 8.0)
 
 #: (label, kind, overrides)
-CASES = (
+CASES: tuple[tuple[str, str, dict[str, Any]], ...] = (
     ("fuzzy_pd (height, default)", "fuzzy_pd", {}),
     ("fuzzy_pd (centroid)", "fuzzy_pd", {"defuzz": "centroid"}),
     ("pd corke", "pd", {"preset": "corke"}),
@@ -111,7 +111,7 @@ def report(cases=CASES) -> str:
     """The comparison table and the fuzzy-part evaluation times, as text."""
     lines = [format_table(table(cases)), ""]
     for name in ("height", "centroid"):
-        c = make_controller("fuzzy_pd", defuzz=name)
+        c = FuzzyPD(FuzzyPDParams(defuzz=name))
         tp, td = benchmark(c.p_part), benchmark(c.d_part)
         lines.append(f"fuzzy {name}: P {tp * 1e6:.2f} us + D {td * 1e6:.2f} us per evaluation")
     return "\n".join(lines)

@@ -58,6 +58,13 @@ class Perturbations:
     noise_std_m: Optional[np.ndarray] = None      # altitude noise std per sample [m]
     delay_steps: Optional[np.ndarray] = None      # sensor delay [steps], int >= 0
 
+    def values(self, name: str) -> np.ndarray:
+        """Field ``name`` as an array; ValueError if it was left nominal (None)."""
+        value = getattr(self, name)
+        if value is None:
+            raise ValueError(f"perturbation {name!r} is not set")
+        return np.asarray(value)
+
     def take(self, idx) -> "Perturbations":
         """The perturbations of the vehicles ``idx`` (a slice or index array)."""
         return Perturbations(**{f.name: (None if getattr(self, f.name) is None

@@ -10,8 +10,10 @@ the way rosbag2 does: the ``.msg`` file followed by each nested type.
 
 from __future__ import annotations
 
+import functools
 import re
 import time
+from typing import Any, Optional
 from pathlib import Path
 
 from ament_index_python.packages import get_package_share_directory
@@ -100,7 +102,7 @@ class Recorder(Node):
     def __init__(self, namespaces: list[str], mcap_path: Path, record_clock: bool = False,
                  until_s: float = 0.0) -> None:
         super().__init__("hover_record")
-        self._until_ns = int(round(until_s * 1e9)) if until_s > 0 else None
+        self._until_ns: Optional[int] = int(round(until_s * 1e9)) if until_s > 0 else None
         self._pending = {f"/{ns}/{t}" if ns else f"/{t}" for ns in namespaces for t in self._STREAMS}
         self.exit_status = 0
         from mcap.writer import CompressionType, Writer
@@ -108,10 +110,11 @@ class Recorder(Node):
         self.path = mcap_path
         self._file = open(mcap_path, "wb")
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._open = True
         self._writer.start(profile="ros2", library="fuzzy_hover_control")
         self._schemas: dict[str, int] = {}
         self.counts: dict[str, int] = {}
-        self._subs = []
+        self._subs: list[Any] = []
         for ns in namespaces:
             for name, msg_type, qos in VEHICLE_TOPICS:
                 self._record(f"/{ns}/{name}" if ns else f"/{name}", msg_type, qos)
@@ -146,7 +149,7 @@ class Recorder(Node):
 
     def _check_done(self, topic: str, stamp) -> None:
         """With --until-s: finish once every stream has a sample that late."""
-        if stamp_to_ns(stamp) >= self._until_ns:
+        if self._until_ns is not None and stamp_to_ns(stamp) >= self._until_ns:
             self._pending.discard(topic)
             if not self._pending:
                 self.get_logger().info(f"every stream recorded up to {self._until_ns * 1e-9:g} s")
@@ -154,10 +157,10 @@ class Recorder(Node):
 
     def close(self) -> None:
         """Finish the file (its summary and index) so readers can open it."""
-        if self._writer is not None:
+        if self._open:
             self._writer.finish()
             self._file.close()
-            self._writer = None
+            self._open = False
             total = sum(self.counts.values())
             self.get_logger().info(f"recorded {total} messages on {len(self.counts)} topics to {self.path}")
 
@@ -179,10 +182,12 @@ class RunMonitor(Node):
         for ns in namespaces:
             base = f"/{ns}/" if ns else "/"
             self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
-                                     lambda m, ns=ns: self._on_state(ns, m), topics.RECORD_QOS)
+                                     functools.partial(self._on_state, ns), topics.RECORD_QOS)
             self.create_subscription(Vector3Stamped, base + topics.WIND,
-                                     lambda m, ns=ns: self.wind[ns].append(wind_sample(m)),
-                                     topics.RECORD_QOS)
+                                     functools.partial(self._on_wind, ns), topics.RECORD_QOS)
+
+    def _on_wind(self, ns: str, m: Vector3Stamped) -> None:
+        self.wind[ns].append(wind_sample(m))
 
     def _on_state(self, ns: str, m: ControllerState) -> None:
         t = stamp_to_ns(m.header.stamp) * 1e-9
@@ -210,7 +215,7 @@ def wind_sample(m: Vector3Stamped) -> tuple[float, float]:
 
 def samples_from_mcap(path: Path, namespaces: list[str]) -> dict[str, tuple[list, list, list]]:
     """(altitude, controller state, wind) samples per namespace, read back from a recording."""
-    out = {ns: ([], [], []) for ns in namespaces}
+    out: dict[str, tuple[list, list, list]] = {ns: ([], [], []) for ns in namespaces}
     kinds = {topics.ALTITUDE: (0, altitude_sample), topics.CONTROLLER_STATE: (1, state_sample),
              topics.WIND: (2, wind_sample)}
     for ns in namespaces:
@@ -248,7 +253,7 @@ def main(args=None) -> None:
                     help="exit by itself once altitude, pose, motor_speeds and controller_state "
                          "have samples stamped this late (sim time) [s]")
     argv = sys.argv[1:] if args is None else args
-    ros_args = []
+    ros_args: list[str] = []
     if "--ros-args" in argv:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i:]

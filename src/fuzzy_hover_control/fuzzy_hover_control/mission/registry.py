@@ -25,7 +25,7 @@ def _groups_of(node: spec.NodeSpec) -> list[tuple[type, str]]:
 
 
 #: YAML section -> [(spec class, parameter prefix)]
-SECTIONS = {VEHICLE_SECTION: [(QuadParams, "")],
+SECTIONS: dict[str, list[tuple[type, str]]] = {VEHICLE_SECTION: [(QuadParams, "")],
             **{f"/**/{name}": _groups_of(node) for name, node in NODES.items()}}
 TITLES = {"/**": "vehicle (all nodes)", "/**/sim_node": "sim_node",
           "/**/disturbance_node": "disturbance_node", "/**/controller_node": "controller_node"}

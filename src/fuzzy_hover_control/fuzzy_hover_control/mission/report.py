@@ -68,7 +68,7 @@ def table(scenario: Scenario, results: Mapping[str, RunMetrics], *,
         r = row(m, bound)
         rows.append([label] + [_fmt(r[key], 2 if key == "overshoot_pct" else 3) for key, _ in COLUMNS])
         kind = (paper_for or {}).get(label, label if paper_for is None else None)
-        paper = PAPER_RESULTS.get((scenario.name, kind))
+        paper = PAPER_RESULTS.get((scenario.name, kind)) if kind is not None else None
         if paper:
             pr = {**{k: math.nan for k, _ in COLUMNS}, **paper}
             pr["settling_ratio"] = pr["settling_time_s"] / bound

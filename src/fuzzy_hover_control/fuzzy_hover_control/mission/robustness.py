@@ -47,7 +47,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from pathlib import Path
-from typing import Callable, Mapping, Optional
+from typing import Any, Callable, Mapping, Optional
 
 import numpy as np
 
@@ -133,17 +133,18 @@ def sweep(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario
     """Fly every draw with controller ``kind``/``params``; per-draw arrays."""
     scenario = scenario or default_scenario()
     quad = quad if quad is not None else QuadParams()
-    n = len(perturb.mass_scale)
-    out = {k: np.empty(n) for k in ("settling_s", "overshoot_pct", "gust_m", "final_error_m",
-                                    "switches_late")}
+    n = len(perturb.values("mass_scale"))
+    out: dict[str, np.ndarray] = {k: np.empty(n) for k in ("settling_s", "overshoot_pct", "gust_m",
+                                                             "final_error_m", "switches_late")}
     wall = 0.0
     for a in range(0, n, chunk):
         idx = slice(a, min(n, a + chunk))
         p = perturb.take(idx)
         hover = None
         if feedforward == "true":   # the controller knows the vehicle's mass and b
-            hover = hover_rotor_speed_rad_s(quad) * np.sqrt(p.mass_scale / p.thrust_scale)
-        ctl = batch_controller(kind, len(p.mass_scale), params, quad, hover)
+            hover = hover_rotor_speed_rad_s(quad) * np.sqrt(p.values("mass_scale")
+                                                            / p.values("thrust_scale"))
+        ctl = batch_controller(kind, len(p.values("mass_scale")), params, quad, hover)
         tr = simulate(scenario, ctl, quad, p, seed=seed + a)
         wall += tr.wall_time_s
         ms = metrics_of(tr, scenario, p)
@@ -182,10 +183,10 @@ PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=10.0,
                                          disturbance_feedforward=True)
 
 
-def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, object]]:
+def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, Any]]:
     """Label -> (kind, params) of the swept controllers."""
     from fuzzy_hover_control.flight.controllers import PDParams, PIDParams
-    out = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
+    out: dict[str, tuple[str, Any]] = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
            "fuzzy_pd (paper sets + observer)": ("fuzzy_pd", PAPER_SETS_WITH_OBSERVER)}
     if tuned_path is not None and Path(tuned_path).is_file():
         out["fuzzy_pd (tuned)"] = ("fuzzy_pd", load_preset(Path(tuned_path)))
@@ -198,9 +199,11 @@ def worst_case(res: Mapping[str, np.ndarray], perturb: Perturbations) -> str:
     """The draw with the largest gust deviation + overshoot, as text."""
     score = res["gust_m"] + res["overshoot_pct"] / 100.0 * 8.0
     i = int(np.nanargmax(score))
-    return (f"draw {i}: mass x{perturb.mass_scale[i]:.3f}, b x{perturb.thrust_scale[i]:.3f}, "
-            f"gust {perturb.gust_speed_m_s[i]:.2f} m/s at {perturb.gust_start_s[i]:.2f} s, "
-            f"noise {100 * perturb.noise_std_m[i]:.2f} cm, delay {int(perturb.delay_steps[i])} "
+    v = {name: perturb.values(name) for name in ("mass_scale", "thrust_scale", "gust_speed_m_s",
+                                                  "gust_start_s", "noise_std_m", "delay_steps")}
+    return (f"draw {i}: mass x{v['mass_scale'][i]:.3f}, b x{v['thrust_scale'][i]:.3f}, "
+            f"gust {v['gust_speed_m_s'][i]:.2f} m/s at {v['gust_start_s'][i]:.2f} s, "
+            f"noise {100 * v['noise_std_m'][i]:.2f} cm, delay {int(v['delay_steps'][i])} "
             f"-> overshoot {res['overshoot_pct'][i]:.2f} %, gust {res['gust_m'][i]:.3f} m, "
             f"settling {res['settling_s'][i]:.3f} s, late switches {int(res['switches_late'][i])}")
 

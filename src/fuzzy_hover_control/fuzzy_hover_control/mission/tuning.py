@@ -48,6 +48,7 @@ from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from quad_sim.vehicle import QuadParams
 
@@ -128,10 +129,10 @@ def _part5(neg: float, pos: float, level: float, ratio: float, kn: float, kp: fl
              _sig(2.0 * l_pos - s)))
 
 
-def params_from_vector(x: Sequence[float], base: Optional[FuzzyPDParams] = None) -> FuzzyPDParams:
+def params_from_vector(point: ArrayLike, base: Optional[FuzzyPDParams] = None) -> FuzzyPDParams:
     """FuzzyPDParams (6 significant digits) from a point of :data:`SPACE`
     (12 numbers) or of :data:`SPACE_3SET` (8 numbers)."""
-    x = np.asarray(x, dtype=float)
+    x = np.asarray(point, dtype=float)
     if len(x) == len(SPACE_3SET):
         x = np.where(_LOG3, 10.0 ** x, x)
         er, ep, pr, pp = _part(*x[0:4])
@@ -241,9 +242,11 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
     # fit a 30 s mission. Carry them over to this scenario's gust as the same
     # multiples of its start and speed (exactly the draws for hover_8m_gust).
     nominal, g = robustness.default_scenario().gust, scenario.gust
-    pert = dataclasses.replace(pert,
-                               gust_start_s=pert.gust_start_s * (g.start_s / nominal.start_s),
-                               gust_speed_m_s=pert.gust_speed_m_s * (g.speed_m_s / nominal.speed_m_s))
+    if g is None or nominal is None:
+        raise ValueError(f"scenario {scenario.name!r}: the robustness term needs a gust")
+    pert = dataclasses.replace(
+        pert, gust_start_s=pert.values("gust_start_s") * (g.start_s / nominal.start_s),
+        gust_speed_m_s=pert.values("gust_speed_m_s") * (g.speed_m_s / nominal.speed_m_s))
     idx = np.tile(np.arange(k), n)                     # vehicle j = candidate j // k, draw j % k
     tiled = pert.take(idx)
     ctl = BatchFuzzyPD(n * k, [p for p in params for _ in range(k)], quad)
@@ -546,7 +549,7 @@ class PolishSettings:
     pairs: bool = True
 
 
-def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
+def polish(x0: ArrayLike, scenarios: Sequence[Scenario],
            settings: PolishSettings = PolishSettings(), quad: Optional[QuadParams] = None,
            weights: PolishWeights = PolishWeights(), dt_s: float = 0.002,
            log: Callable[[str], None] = print, state: Optional[dict] = None,
@@ -569,7 +572,8 @@ def polish(x0: Sequence[float], scenarios: Sequence[Scenario],
             log(f"polish: step {step:.4g} < {settings.min_step:g}, stop")
             break
         t0 = time.perf_counter()
-        dirs = [((k, sgn),) for k in range(len(x)) for sgn in (1.0, -1.0)]
+        dirs: list[tuple[tuple[int, float], ...]] = [((k, sgn),) for k in range(len(x))
+                                                     for sgn in (1.0, -1.0)]
         if settings.pairs:
             dirs += [((k, a), (m, b)) for k in range(len(x)) for m in range(k + 1, len(x))
                      for a in (1.0, -1.0) for b in (1.0, -1.0)]

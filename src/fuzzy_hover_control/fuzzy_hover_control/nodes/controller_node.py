@@ -14,9 +14,11 @@ it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
 from __future__ import annotations
 
 import time
+from typing import Optional
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.timer import Timer
 from std_msgs.msg import Float64
 
 from fuzzy_hover_control.flight.controllers import make_controller
@@ -32,6 +34,8 @@ from quad_sim.ros.runner import main_for
 
 
 class ControllerNode(Node):
+    sup: AltitudeSupervisor   # made by _build()
+
     def __init__(self) -> None:
         super().__init__("controller_node")
         self.params = SpecParameters(self, CONTROLLER_NODE, on_change=self._on_params)
@@ -42,7 +46,7 @@ class ControllerNode(Node):
         self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
         # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
         subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
-        self._watchdog = None
+        self._watchdog: Optional[Timer] = None
         self._start_watchdog()
 
     def _start_watchdog(self) -> None:

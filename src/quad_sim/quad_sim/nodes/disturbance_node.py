@@ -45,7 +45,7 @@ class DisturbanceNode(Node):
             self.create_timer(0.1, lambda: None, clock=_RclpyClock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(1.0 / self.settings.publish_rate_hz, self._publish_now)
-        self._edge_timers = []
+        self._edge_timers: list = []
         if self.settings.schedule_enabled:
             s = self.settings
             self._schedule(make_gust(s.default_gust_speed_m_s, s.default_gust_duration_s,

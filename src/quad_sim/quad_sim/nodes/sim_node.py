@@ -88,7 +88,7 @@ class SimNode(Node):
         self._wait = AnswerWait(_RESEND_S, s.lockstep_timeout_s)
         if self._lockstep:
             self._k = 0                # samples published so far - 1
-            self._pending_ns = None    # stamp of the sample waiting for its answer
+            self._pending_ns: Optional[int] = None  # stamp of the sample waiting for its answer
             self._ended = False
             self._last_step_ns = time.monotonic_ns()
             self.create_timer(_RESEND_S, self._on_lockstep_timer,

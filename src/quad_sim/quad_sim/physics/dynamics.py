@@ -267,7 +267,7 @@ class QuadSim:
         self._w_max = float(params.max_rotor_speed_rad_s)  # rad/s
         self._tau = float(params.motor_time_constant_s)    # s
         self._ground = bool(params.ground_contact)
-        self._lag_h = None   # substep the cached lag factors are for [s]
+        self._lag_h: Optional[float] = None   # substep the cached lag factors are for [s]
         self._lag_a = 0.0    # exp(-h/tau)
         self._lag_ah = 0.0   # exp(-h/(2 tau))
         self.reset()
@@ -411,12 +411,12 @@ class QuadSim:
     @property
     def rotor_speeds_rad_s(self) -> Tuple[float, float, float, float]:
         """Actual rotor speeds [rad/s] (after saturation and motor lag)."""
-        return self._w  # type: ignore[return-value]
+        return self._w
 
     @property
     def rotor_commands_rad_s(self) -> Tuple[float, float, float, float]:
         """Last accepted rotor command after clamping [rad/s]."""
-        return self._cmd  # type: ignore[return-value]
+        return self._cmd
 
     @property
     def altitude_m(self) -> float:

@@ -18,7 +18,7 @@ nanosecond and the same sequence number is not a case to plan for).
 from __future__ import annotations
 
 from collections import deque
-from typing import Any, Callable, Hashable, Mapping
+from typing import Any, Callable, Hashable, Mapping, cast
 
 from rclpy.node import Node
 from rclpy.subscription import Subscription
@@ -66,6 +66,8 @@ def subscribe_input(node: Node, msg_type: Any, topic: str, callback: Callable[[A
         if seen.first_time(info):
             callback(msg)
 
-    latched = node.create_subscription(msg_type, topic, deliver, topics.LATCHED_QOS, raw=raw)
-    plain = node.create_subscription(msg_type, topic, deliver, topics.PLAIN_QOS, raw=raw)
+    # rclpy hands a two-argument callback the MessageInfo too; its annotation names one argument.
+    handler = cast(Callable[[Any], None], deliver)
+    latched = node.create_subscription(msg_type, topic, handler, topics.LATCHED_QOS, raw=raw)
+    plain = node.create_subscription(msg_type, topic, handler, topics.PLAIN_QOS, raw=raw)
     return latched, plain

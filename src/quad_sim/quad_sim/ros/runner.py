@@ -61,7 +61,7 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
     return status
 
 
-def main_for(factory: Callable[[], Node], name: str) -> Callable[[Optional[list[str]]], None]:
+def main_for(factory: Callable[[], Node], name: str) -> Callable[..., None]:
     """A console-script ``main(args=None)`` for a node class."""
     def main(args: Optional[list[str]] = None) -> None:
         sys.exit(run_node(factory, name, args))
