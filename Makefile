@@ -31,10 +31,11 @@ test: build lint
 	$(MAKE) --no-print-directory test-no-ros
 
 # The suites that need no ROS, on a Python where rclpy and the interface
-# packages cannot be imported (tools/no_ros); test modules that import them are
-# not collected there (conftest.py).
+# packages cannot be imported (tools/no_ros); test modules that import them at
+# module level are not collected there (conftest.py), tests that import them
+# inside are marked dds or ros.
 test-no-ros: build
-	$(WITH_ENV) bash tools/no_ros/run.sh python -m pytest -m "not dds" -q $(NO_ROS_ARGS)
+	$(WITH_ENV) bash tools/no_ros/run.sh python -m pytest -m "not dds and not ros" -q $(NO_ROS_ARGS)
 
 BENCH_ARGS ?=
 NO_ROS_ARGS ?= $(TEST_ARGS)

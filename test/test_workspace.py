@@ -32,6 +32,7 @@ def test_every_package_is_in_the_ament_index():
     assert (share / "config" / "scenarios" / "hover_8m_gust.yaml").is_file()
 
 
+@pytest.mark.ros
 def test_interfaces_are_generated_with_their_definitions():
     from ament_index_python.packages import get_package_share_directory
 
