@@ -32,7 +32,7 @@ useful D slope (100-300 rad/s per m/s) into the rotor limits at every
 sample, so the old 0..2 cm range tested the rate filter, not the sets.
 
 Every controller flies the same draws (common random numbers, the same noise
-sequence) with :func:`.batch.simulate`. Per draw: settling time (2 % band,
+sequence) with :func:`.fleet.simulate`. Per draw: settling time (2 % band,
 up to the gust; nan = never settles), overshoot, gust peak deviation and
 ``oscillating`` ("saturates into oscillation"): more than
 :data:`OSCILLATION_SWITCHES` saturation on/off switches in the last quarter

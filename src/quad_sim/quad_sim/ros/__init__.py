@@ -1,3 +1,5 @@
-"""ROS 2 glue shared by every node of the workspace (rclpy is imported here,
-never in ``core``): topic names and QoS, parameters declared from the cores'
-specs, message conversions and the node entry-point runner."""
+"""The suite's ROS contract, shared by every node of the workspace: topic names
+and QoS, the input subscriptions, parameters declared from the specs, message
+conversions and the node entry-point runner. rclpy is imported here and in the
+nodes, never in the ROS-free layers below (vehicle, spec, physics, wind,
+runtime); ``domains`` and ``stop`` need no rclpy."""

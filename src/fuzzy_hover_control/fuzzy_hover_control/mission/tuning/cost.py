@@ -111,7 +111,7 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
 
 def shape_groups(params: Sequence[FuzzyPDParams]) -> list[list[int]]:
     """Indices of ``params`` grouped by the number of P and D sets (one
-    :class:`.batch.BatchFuzzyPD` holds parts of one shape only: e.g. the
+    :class:`~fuzzy_hover_control.flight.batch_controllers.BatchFuzzyPD` holds parts of one shape only: e.g. the
     paper-faithful 3-set default next to a 5-set tuned preset); in order of
     first appearance, so a homogeneous list is one group in its own order."""
     groups: dict[tuple, list[int]] = {}
