@@ -9,7 +9,9 @@ ends at its next turn. So a node's ``close()`` still runs with a live context
 thrown into the middle of a message being taken (which rclpy's C++ layer
 reports as a RuntimeError instead of a KeyboardInterrupt). A :class:`ConfigError` raised while
 the node is built ends the process with status 2 and one line naming the
-problem; any other exception propagates (status 1 with a traceback).
+problem, and so do DDS Security asked for on a middleware without it
+(:mod:`quad_sim.ros.security`) and an ``RCLError`` while the node is created;
+any other exception propagates (status 1 with a traceback).
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ import threading
 from typing import Callable, Optional
 
 import rclpy
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from quad_sim.ros.params import ConfigError
+from quad_sim.ros.security import security_problem
 
 EXIT_CONFIG_ERROR = 2
 _SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
@@ -44,6 +48,10 @@ def install_stop_handlers() -> threading.Event:
 
 def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
     """Build the node with ``factory`` and spin it until shutdown; returns the exit status."""
+    problem = security_problem()
+    if problem is not None:
+        print(f"[{name}] error: {problem}", file=sys.stderr, flush=True)
+        return EXIT_CONFIG_ERROR
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # e.g. a --params-file that does not exist or does not parse
@@ -60,6 +68,12 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
             executor.spin_once(timeout_sec=_SPIN_PERIOD_S)
     except ConfigError as exc:
         print(f"[{name}] configuration error: {exc}", file=sys.stderr, flush=True)
+        status = EXIT_CONFIG_ERROR
+    except (_rclpy.RCLError, OSError) as exc:  # e.g. security without an enclave, an unwritable file
+        if node is not None:
+            raise  # after start-up it is a bug: keep its traceback
+        print(f"[{name}] error: could not create the node: {str(exc).splitlines()[0]}",
+              file=sys.stderr, flush=True)
         status = EXIT_CONFIG_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
