@@ -29,7 +29,7 @@ setup(
     entry_points={
         'console_scripts': [
             'controller_node = fuzzy_hover_control.nodes.controller_node:main',
-            'hover_bringup = fuzzy_hover_control.bringup:main',
+            'hover_bringup = fuzzy_hover_control.entry_points:hover_bringup',
             'hover_results = fuzzy_hover_control.results:main',
             'hover_record = fuzzy_hover_control.recorder:main',
             'hover_tune = fuzzy_hover_control.tune:main',

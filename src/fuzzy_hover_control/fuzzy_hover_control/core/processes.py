@@ -83,13 +83,15 @@ class ProcessGroup:
         return None
 
     def stop(self, timeout_s: float = 1.5) -> dict[str, Optional[int]]:
-        """SIGINT to all, SIGKILL to those still running after ``timeout_s``.
+        """SIGTERM to all, SIGKILL to those still running after ``timeout_s``.
 
-        Returns each child's exit status. Finishes within about ``timeout_s``
-        plus a few tenths of a second.
+        SIGTERM, not SIGINT: a node that is up stops cleanly on either (its
+        stop handlers), and one still importing ends quietly instead of
+        printing a KeyboardInterrupt traceback. Returns each child's exit
+        status. Finishes within about ``timeout_s`` plus a few tenths of a second.
         """
         for c in self.children:
-            c.send(signal.SIGINT)
+            c.send(signal.SIGTERM)
         deadline = time.monotonic() + timeout_s
         for c in self.children:
             remaining = max(0.0, deadline - time.monotonic())
