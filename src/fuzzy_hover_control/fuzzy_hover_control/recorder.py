@@ -133,10 +133,17 @@ class Recorder(Node):
         watch = self._until_ns is not None and topic in self._pending
 
         def callback(data: bytes) -> None:
+            if self._writer is None:
+                return  # stopped by a write error
             self.counts[topic] += 1
             now = time.time_ns()
-            self._writer.add_message(channel, log_time=now, data=data, publish_time=now,
-                                     sequence=self.counts[topic])
+            good = self._file.tell()  # the end of the last complete record
+            try:
+                self._writer.add_message(channel, log_time=now, data=data, publish_time=now,
+                                         sequence=self.counts[topic])
+            except OSError as exc:
+                self._write_failed(exc, good)
+                return
             if watch and topic in self._pending:
                 self._check_done(topic, deserialize_message(data, msg_type).header.stamp)
 
@@ -153,10 +160,33 @@ class Recorder(Node):
                 self.get_logger().info(f"every stream recorded up to {self._until_ns * 1e-9:g} s")
                 self.context.try_shutdown()
 
+    def _write_failed(self, exc: OSError, good: Optional[int] = None) -> None:
+        """A full disk (or any write error): stop recording, keep what is on disk, exit 1.
+
+        The part of a record that did not fit is cut off (at ``good``, the end
+        of the last complete record), so the file is a recording cut short:
+        no summary, every record before readable (:func:`read_messages`)."""
+        self._writer = None
+        try:
+            if good is not None:
+                self._file.truncate(good)
+            self._file.close()
+        except OSError:
+            pass  # the data that did not fit is lost either way
+        self.exit_status = 1
+        self.get_logger().fatal(
+            f"cannot write {self.path}: {exc.strerror or exc}; recording stopped after "
+            f"{sum(self.counts.values())} messages (the file keeps what was written before)")
+        self.context.try_shutdown()
+
     def close(self) -> None:
         """Finish the file (its summary and index) so readers can open it."""
         if self._writer is not None:
-            self._writer.finish()
+            try:
+                self._writer.finish()
+            except OSError as exc:
+                self._write_failed(exc)
+                return
             self._file.close()
             self._writer = None
             total = sum(self.counts.values())
@@ -224,14 +254,27 @@ def samples_from_mcap(path: Path, namespaces: list[str]) -> dict[str, tuple[list
 
 
 def read_messages(path: Path, topic_names=None):
-    """(topic, decoded message) of every message in a recording, in log order."""
-    from mcap.reader import make_reader
+    """(topic, decoded message) of every message in a recording, in log order; a
+    recording cut short (a full disk, a killed recorder) is read up to where it ends."""
+    from mcap.exceptions import EndOfFile, McapError
+    from mcap.reader import NonSeekingReader, make_reader
     from mcap_ros2.decoder import DecoderFactory
 
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        for _, channel, _, msg in reader.iter_decoded_messages(topics=topic_names):
-            yield channel.topic, msg
+        complete = True
+        try:
+            reader.get_summary()
+        except McapError:  # no footer: a recording cut short, read from the start
+            f.seek(0)
+            reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
+            complete = False  # in file order (the recorder's log order): sorting reads to the end first
+        try:
+            for _, channel, _, msg in reader.iter_decoded_messages(topics=topic_names,
+                                                                   log_time_order=complete):
+                yield channel.topic, msg
+        except EndOfFile:
+            return  # the end of a recording cut short: everything before it was read
 
 
 def main(args=None) -> None:
