@@ -44,12 +44,17 @@ from quad_sim.core.params import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.runner import install_stop_handlers
 
+EXIT_BAD_START = 2  # a bad option, file, folder or environment: one line, nothing started
 EXIT_CHILD_FAILED = 3
+EXIT_DOMAIN_IN_USE = 4
 EXIT_INTERRUPTED = 130
 # Start order: the sim last, once the monitor (and the recorder) read the
 # controller's and the sim's topics, so no sample of the mission is missed;
 # the sim then holds t = 0 until the controller answers its first sample.
 _NODES = ("disturbance_node", "controller_node", "sim_node")
+# Topics a mission publishes on: another publisher of any of them would mix into it.
+_MISSION_TOPICS = (topics.POSE, topics.ALTITUDE, topics.ODOM, topics.MOTOR_SPEEDS, topics.WIND,
+                   topics.CONTROLLER_STATE, topics.ALTITUDE_SETPOINT)
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
@@ -167,6 +172,73 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
         out[f"{prefix}/disturbance_node"] = {"ros__parameters": dist}
     return out
+
+
+# ------------------------------------------------------------------- domain
+class DomainInUse(Exception):
+    """The domain the user asked for already carries a mission's names."""
+
+
+def choose_domain(namespaces: list[str], environ=os.environ) -> tuple[int, list, str]:
+    """The ROS domain this mission flies in, the locks that hold it, and what to say.
+
+    A mission never flies on messages that are not its own. Before any node
+    starts it takes the domain's mission lock (so two bringups that look at
+    the same moment never share it) and looks at the graph for nodes of its
+    names and publishers of its topics (hand-started nodes, another run).
+    With ``ROS_DOMAIN_ID`` unset and domain 0 in use, it takes a free domain
+    of its own and says which (``ROS_DOMAIN_ID=N ros2 topic echo ...`` reaches
+    it): two ``make run`` side by side both fly. With ``ROS_DOMAIN_ID`` set,
+    the user chose that domain, so a busy one is refused (:class:`DomainInUse`)
+    rather than left silently.
+    """
+    from quad_sim.ros import domains
+
+    raw = environ.get("ROS_DOMAIN_ID", "").strip()
+    explicit = raw != ""
+    if explicit and not (raw.isdigit() and 0 <= int(raw) <= 232):
+        raise ValueError(f"ROS_DOMAIN_ID={raw!r}: must be an integer in 0..232 (0..101 on Linux)")
+    wanted = int(raw) if explicit else 0
+    node_names, topic_names = domains.mission_names(namespaces, _NODES, _MISSION_TOPICS, topics.CLOCK)
+
+    def look(domain: int) -> tuple[list, list[str]]:
+        lock = domains.hold_mission_domain(domain)
+        if lock is None:
+            return [], [f"another hover_bringup on this host flies in domain {domain}"]
+        found = domains.graph_findings(domain, node_names, topic_names)
+        if found:
+            lock.close()
+            return [], found
+        return [lock], []
+
+    locks, found = look(wanted)
+    if not found:
+        return wanted, locks, ""
+    if explicit:
+        raise DomainInUse(
+            f"ROS_DOMAIN_ID={wanted} is in use: {'; '.join(found)}. Run beside it with "
+            "--namespace NS, another ROS_DOMAIN_ID, or with ROS_DOMAIN_ID unset to let "
+            "hover_bringup take a free domain")
+    for domain in range(1, domains.MAX_DOMAIN_ID):
+        held = domains.hold_test_domain(domain)  # not one a test run holds either
+        if held is None:
+            continue
+        locks, busy = look(domain)
+        if not busy:
+            return domain, [held, *locks], (
+                f"domain 0 is in use ({'; '.join(found)}): flying in ROS_DOMAIN_ID={domain} "
+                f"(reach it with e.g. 'ROS_DOMAIN_ID={domain} ros2 topic echo /altitude')")
+        held.close()
+    raise DomainInUse(f"domain 0 is in use ({'; '.join(found)}) and no free domain was found "
+                      f"in 1..{domains.MAX_DOMAIN_ID - 1}")
+
+
+def check_out_dir(out_dir: Path) -> None:
+    """Create the output folder and prove it writable, before anything starts (OSError if not)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    probe = out_dir / f".hover_bringup-write-test-{os.getpid()}"
+    probe.write_bytes(b"")
+    probe.unlink()
 
 
 # --------------------------------------------------------------------- runs
@@ -390,24 +462,54 @@ def main(argv: Optional[list[str]] = None) -> int:
     params_file = args.params_file or config / "hover.yaml"
     try:
         scenario = load_scenario(args.scenario, config / "scenarios")
+        notes = []  # said once every check has passed: a bad start is one line
         if args.duration is not None:
             full, scenario = scenario, scenario.with_duration(args.duration)
             if full.gust is not None and scenario.gust is None:
-                say(f"--duration {args.duration:g} s ends before the gust at "
-                    f"{full.gust.start_s:g} s: flying without the gust")
+                notes.append(f"--duration {args.duration:g} s ends before the gust at "
+                             f"{full.gust.start_s:g} s: flying without the gust")
         quad = _vehicle_params(params_file)
         gains = _controller_section(params_file, args.controller_params)
         if args.controller_params:   # refused here as the node would refuse it at start-up
             for kind in CONTROLLER_KINDS:
                 make_controller(kind, gains.get(kind, {}), quad)
-            say("controller_node also reads " + ", ".join(map(str, args.controller_params)))
-    except (OSError, ValueError, yaml.YAMLError) as exc:
-        print(f"[hover_bringup] error: {exc}", file=sys.stderr)
-        return 2
+            notes.append("controller_node also reads " + ", ".join(map(str, args.controller_params)))
+    except OSError as exc:
+        print(f"[hover_bringup] error: cannot read {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_START
+    except (ValueError, yaml.YAMLError) as exc:
+        print(f"[hover_bringup] error: {str(exc).strip()}".splitlines()[0], file=sys.stderr)
+        return EXIT_BAD_START
     kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
     out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    out_dir.mkdir(parents=True, exist_ok=True)
     namespaces = [f"quad{i + 1}" for i in range(args.vehicles)] if args.vehicles > 1 else [args.namespace]
+    try:
+        check_out_dir(out_dir)
+    except OSError as exc:
+        print(f"[hover_bringup] error: output folder {out_dir} cannot be written: "
+              f"{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_START
+    locks: list = []
+    if not args.headless:
+        from quad_sim.ros.security import security_problem
+        problem = security_problem()
+        if problem is not None:
+            print(f"[hover_bringup] error: {problem}", file=sys.stderr)
+            return EXIT_BAD_START
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        try:
+            domain, locks, note = choose_domain(namespaces)
+        except (DomainInUse, ValueError) as exc:
+            print(f"[hover_bringup] error: {exc}", file=sys.stderr)
+            return EXIT_DOMAIN_IN_USE if isinstance(exc, DomainInUse) else EXIT_BAD_START
+        except KeyboardInterrupt:
+            say("interrupted; nothing was started")
+            return EXIT_INTERRUPTED
+        os.environ["ROS_DOMAIN_ID"] = str(domain)
+        if note:
+            say(note)
+    for note in notes:
+        say(note)
     say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
     traces: dict[str, Trace] = {}
     try:

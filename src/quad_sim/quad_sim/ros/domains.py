@@ -1,8 +1,10 @@
-"""A ROS_DOMAIN_ID of one's own, for tests and benchmarks on a shared machine.
+"""A ROS_DOMAIN_ID of one's own, for tests, benchmarks and missions on a shared machine.
 
 Each id in 1..100 is held by binding a loopback port (``LOCK_PORT_BASE + id``)
 for as long as it is in use, so concurrent test runs and benchmarks never
 share a domain. Plain sockets; the lock ends with the process at the latest.
+Missions (``hover_bringup``) hold a lock of their own range and look at the
+graph before they fly (:func:`hold_mission_domain`, :func:`graph_findings`).
 """
 
 from __future__ import annotations
@@ -19,13 +21,26 @@ def reserve_domain() -> tuple[int, socket.socket]:
     ids = list(range(1, 101))
     random.shuffle(ids)
     for domain in ids:
-        s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
-        try:
-            s.bind(("127.0.0.1", LOCK_PORT_BASE + domain))
-            return domain, s
-        except OSError:
-            s.close()
+        lock = hold_test_domain(domain)
+        if lock is not None:
+            return domain, lock
     raise RuntimeError("no free ROS domain id in 1..100")
+
+
+def _hold(port: int) -> socket.socket | None:
+    """A socket bound to the loopback ``port`` (the lock), or None if another process holds it."""
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        s.bind(("127.0.0.1", port))
+    except OSError:
+        s.close()
+        return None
+    return s
+
+
+def hold_test_domain(domain: int) -> socket.socket | None:
+    """The tests' reservation lock of ``domain``, or None if another process holds it."""
+    return _hold(LOCK_PORT_BASE + domain)
 
 
 def domain_env(domain: int) -> dict[str, str]:
@@ -36,3 +51,78 @@ def domain_env(domain: int) -> dict[str, str]:
     env["PYTHONUNBUFFERED"] = "1"
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     return env
+
+
+# ------------------------------------------------------------------ missions
+# A mission (hover_bringup) holds MISSION_LOCK_PORT_BASE + id for the domain it
+# flies in, so two missions that look at the same moment never pick the same
+# one. A separate range from the tests' reservations above, so that a mission
+# started by a test inside the test's reserved domain is not refused.
+MISSION_LOCK_PORT_BASE = 39200
+MAX_DOMAIN_ID = 101  # the highest id safe on Linux with the default DDS ports
+GRAPH_LOOK_S = 1.0   # wall time to let discovery show what a domain already holds [s]
+
+
+def hold_mission_domain(domain: int) -> socket.socket | None:
+    """The lock of ``domain`` for a mission on this host, or None if another mission holds it."""
+    return _hold(MISSION_LOCK_PORT_BASE + domain)
+
+
+def mission_names(namespaces: list[str], nodes: tuple[str, ...], topic_names: tuple[str, ...],
+                  clock: str) -> tuple[set[str], set[str]]:
+    """Fully qualified node and topic names a mission in ``namespaces`` would use."""
+    node_names, topics_used = set(), set()
+    for ns in namespaces:
+        base = f"/{ns}" if ns else ""
+        node_names.update(f"{base}/{n}" for n in nodes)
+        topics_used.update(f"{base}/{t}" for t in topic_names)
+        topics_used.add(f"{base}{clock}")
+    return node_names, topics_used
+
+
+def graph_findings(domain: int, node_names: set[str], topic_names: set[str],
+                   look_s: float = GRAPH_LOOK_S) -> list[str]:
+    """What the graph of ``domain`` (this host) already has that would mix into a
+    mission: nodes of its names and publishers of its topics, after ``look_s``
+    of discovery, e.g. ['1 publisher of /altitude (/sim_node)', 'node /sim_node'].
+
+    Subscribers alone are not counted: they put nothing on the mission's
+    topics, and a ``ros2 topic echo /altitude`` started before the mission is
+    welcome to see it."""
+    import time
+
+    import rclpy
+
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    try:
+        node = rclpy.create_node(f"hover_bringup_look_{os.getpid()}", context=context,
+                                 start_parameter_services=False, enable_rosout=False)
+        try:
+            deadline = time.monotonic() + look_s
+            found: list[str] = []
+            while time.monotonic() < deadline:
+                found = _findings(node, node_names, topic_names)
+                time.sleep(0.05)
+            return found
+        finally:
+            node.destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+def _findings(node, node_names: set[str], topic_names: set[str]) -> list[str]:
+    found = []
+    for name, ns in node.get_node_names_and_namespaces():
+        full = f"{ns.rstrip('/')}/{name}"
+        if full in node_names:
+            found.append(f"node {full}")
+    for topic, _types in node.get_topic_names_and_types():
+        if topic in topic_names:
+            pubs = node.get_publishers_info_by_topic(topic)
+            if pubs:
+                who = sorted({f"{p.node_namespace.rstrip('/')}/{p.node_name}" for p in pubs})
+                found.append(f"{len(pubs)} publisher{'s' * (len(pubs) != 1)} of {topic} "
+                             f"({', '.join(who)})")
+    return sorted(found)
+
