@@ -72,6 +72,7 @@
     publish_state: true
     min_valid_altitude_m: -1.0     # altitude samples outside [min, max] are glitches: failsafe
     max_valid_altitude_m: 1000.0
+    accept_multiple_altitude_publishers: false  # a second altitude publisher is a fault: failsafe
     fuzzy_pd:
       # The paper's two SISO Mamdani parts, rules NS->NS, Z->Z, PS->PS.
       # Sets: NS = down_linear, Z = triangle, PS = up_linear over each universe;

@@ -9,7 +9,9 @@ watchdog tick, which command goes out:
 * ``failsafe``: the sample is non-finite or outside the plausible band
   [``min_valid_altitude_m``, ``max_valid_altitude_m``] (a sensor glitch, not
   a place the vehicle can be: it is not flown on), or no sample arrived for
-  ``altitude_timeout_s``: every rotor gets ``hover - failsafe_margin_rad_s``
+  ``altitude_timeout_s``, or the altitude comes from more than one publisher
+  (:meth:`AltitudeSupervisor.on_altitude_publishers`: two sims' samples
+  interleaved are no altitude of one vehicle): every rotor gets ``hover - failsafe_margin_rad_s``
   (clamped to the rotor limits), a slow descent that the ground ends. The
   controller's history is reset on entry, so the first fresh sample after
   recovery starts a clean rate estimate; control resumes with it.
@@ -28,7 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple, Optional, Sequence
 
 from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.core.spec import param, validate
@@ -60,6 +62,9 @@ class ControllerSettings:
                                         low=-1e4, high=1e4)
     max_valid_altitude_m: float = param(1000.0, unit="m", doc="altitude samples above this are "
                                         "implausible (failsafe, not flown on)", low=-1e4, high=1e5)
+    accept_multiple_altitude_publishers: bool = param(
+        False, unit="-", doc="fly on altitude from more than one publisher (redundant sources "
+        "of one vehicle); false: a second publisher is a fault of the input (failsafe, warned)")
 
     def __post_init__(self) -> None:
         validate(self)
@@ -108,6 +113,7 @@ class AltitudeSupervisor:
         self.mode = "idle"  # until the first sample: nothing to control on yet
         self._last_fresh_s = -math.inf
         self.last_altitude_m = 0.0  # last finite altitude seen [m] (for the state message)
+        self.source_fault: Optional[str] = None  # why the altitude's source is not trusted
 
     def reconfigure(self, controller, settings: ControllerSettings,
                     quad: QuadParams) -> Optional[str]:
@@ -133,8 +139,32 @@ class AltitudeSupervisor:
         self.setpoint_m = float(setpoint_m)
         return None
 
+    def on_altitude_publishers(self, count: int, names: Sequence[str] = ()) -> Optional[str]:
+        """The altitude topic now has ``count`` publishers (of the nodes ``names``, as
+        far as the graph knows them yet); returns the line to log, or None.
+
+        More than one is a fault of the input, unless
+        ``accept_multiple_altitude_publishers``: two sims' samples interleaved
+        are no altitude of one vehicle. While it lasts every sample gets the
+        failsafe and none counts as fresh; control resumes with the first
+        sample after a single publisher is left.
+        """
+        if count > 1:
+            text = f"altitude from {count} publishers ({', '.join(names) or 'names not yet known'})"
+            if self.settings.accept_multiple_altitude_publishers:
+                self.source_fault = None
+                return f"{text}: flown on as redundant sources (accept_multiple_altitude_publishers)"
+            self.source_fault = text
+            return f"{text}: failsafe until one is left (accept_multiple_altitude_publishers is false)"
+        if self.source_fault is not None:
+            self.source_fault = None
+            return f"{count} altitude publisher(s) now: control resumes with the next sample"
+        return None
+
     def on_altitude(self, stamp_s: float, altitude_m: float, now_s: float) -> Decision:
         """A sample stamped ``stamp_s`` arrived at ``now_s`` (watchdog clock)."""
+        if self.source_fault is not None:
+            return self._enter("failsafe", self.source_fault)
         if not (math.isfinite(stamp_s) and math.isfinite(altitude_m)):
             return self._enter("failsafe", f"non-finite altitude sample ({altitude_m!r} m at "
                                            f"stamp {stamp_s!r} s)")

@@ -26,7 +26,7 @@ from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.core.params import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_s
-from quad_sim.ros.inputs import subscribe_input
+from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
@@ -43,7 +43,9 @@ class ControllerNode(Node):
         self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
                                                 topics.STREAM_PUB_QOS)
-        self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS)
+        self._altitude_watch = PublisherWatch(self, topics.ALTITUDE, self._on_altitude_publishers)
+        self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS,
+                                 event_callbacks=self._altitude_watch.callbacks)
         # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
         subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
         self._watchdog = None
@@ -79,6 +81,8 @@ class ControllerNode(Node):
                 self.get_logger().info(note)
             if settings.watchdog_rate_hz != self._watchdog_rate_hz:
                 self._start_watchdog()
+            watch = self._altitude_watch  # accept_multiple_altitude_publishers may have changed
+            self._on_altitude_publishers(watch.count, publisher_nodes(self, topics.ALTITUDE), True)
         self.get_logger().info(
             f"{settings.controller} controller, setpoint {self.sup.setpoint_m:g} m, hover "
             f"{controller.hover_rad_s:.1f} rad/s, rotor limits [{controller.min_rad_s:g}, "
@@ -89,6 +93,16 @@ class ControllerNode(Node):
     def _on_altitude(self, msg: Altitude) -> None:
         decision = self.sup.on_altitude(stamp_to_s(msg.header.stamp), msg.altitude_m, time.monotonic())
         self._send(decision, msg.header.stamp)
+
+    def _on_altitude_publishers(self, count: int, names: list[str], named: bool) -> None:
+        """A second altitude publisher is a fault at once; the log names them once known."""
+        note = self.sup.on_altitude_publishers(count, names)
+        if note is None or not named:
+            return
+        if self.sup.source_fault is not None:
+            self.get_logger().warning(note)
+        else:
+            self.get_logger().info(note)
 
     def _on_watchdog(self) -> None:
         decision = self.sup.on_tick(time.monotonic())

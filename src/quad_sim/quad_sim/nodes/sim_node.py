@@ -47,6 +47,7 @@ from quad_sim.core.params import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.core.runtime import AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
 from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
+from quad_sim.ros.inputs import PublisherWatch
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
@@ -78,7 +79,10 @@ class SimNode(Node):
         self._lockstep = self.settings.time_mode == "lockstep"
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
-        self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS)
+        self._commanders = 0  # publishers of motor_speeds last warned about
+        self._command_watch = PublisherWatch(self, topics.MOTOR_SPEEDS, self._on_command_publishers)
+        self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS,
+                                 event_callbacks=self._command_watch.callbacks)
         # PLAIN_QOS matches the latched disturbance node and a plain `ros2 topic pub` alike.
         self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.PLAIN_QOS)
 
@@ -128,6 +132,18 @@ class SimNode(Node):
                                       throttle_duration_sec=_WARN_PERIOD_S)
             return
         self._inputs_changed()
+
+    def _on_command_publishers(self, count: int, names: list[str], named: bool) -> None:
+        """More than one controller commanding this vehicle: a warning naming them."""
+        if not named:
+            return
+        if count > 1:
+            self.get_logger().warning(f"motor_speeds from {count} publishers ({', '.join(names)}): "
+                                      "the commands of more than one controller interleave")
+            self._commanders = count
+        elif self._commanders > 1:
+            self.get_logger().info(f"motor_speeds from {count} publisher(s) again")
+            self._commanders = count
 
     def _on_wind(self, msg: Vector3Stamped) -> None:
         problem = self._wind.offer((msg.vector.x, msg.vector.y, msg.vector.z), self.sim.time_s)

@@ -1,4 +1,4 @@
-"""Inputs that both a latched publisher and a plain ``ros2 topic pub`` reach.
+"""Inputs: reached by latched and plain publishers alike, and watched for a second source.
 
 A subscription is either TRANSIENT_LOCAL, and then receives the last value of
 a latched (transient-local) publisher that published before it started, but
@@ -13,13 +13,20 @@ to the callback once. Two deliveries are the same sample when their source
 timestamp and publication sequence number agree (rclpy's MessageInfo of
 Jazzy carries no publisher id; two publishers giving one sample the same
 nanosecond and the same sequence number is not a case to plan for).
+
+:class:`PublisherWatch` tells a node how many publishers its input has, and
+who they are: a controller that hears two sims, or a sim commanded by two
+controllers, says so at once.
 """
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from typing import Any, Callable, Hashable, Mapping
 
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.subscription import Subscription
 
@@ -69,3 +76,52 @@ def subscribe_input(node: Node, msg_type: Any, topic: str, callback: Callable[[A
     latched = node.create_subscription(msg_type, topic, deliver, topics.LATCHED_QOS, raw=raw)
     plain = node.create_subscription(msg_type, topic, deliver, topics.PLAIN_QOS, raw=raw)
     return latched, plain
+
+
+_UNKNOWN = "_NODE_NAME_UNKNOWN_"  # the graph's name of an endpoint whose node it does not know yet
+_NAME_POLL_S = 0.05  # how often the graph is asked for names it did not know yet [s]
+
+
+def publisher_nodes(node: Node, topic: str) -> list[str]:
+    """Fully qualified names of the nodes publishing ``topic`` (relative names resolved
+    in ``node``'s namespace), as far as the graph knows them yet."""
+    infos = node.get_publishers_info_by_topic(node.resolve_topic_name(topic))
+    return sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos
+                   if i.node_name != _UNKNOWN})
+
+
+class PublisherWatch:
+    """The publishers of a topic a node subscribes: their number at once, their names soon.
+
+    Pass :attr:`callbacks` as the subscription's ``event_callbacks``. On every
+    change of the matched publishers ``on_change(count, names, named)`` is
+    called at once; ``named`` is False while the graph does not know every
+    publisher's node yet, and the watch calls again (``named`` True) as soon
+    as it does, or after ``name_wait_s`` with the names it has.
+    """
+
+    def __init__(self, node: Node, topic: str,
+                 on_change: Callable[[int, list[str], bool], None], name_wait_s: float = 2.0) -> None:
+        self._node, self._topic, self._on_change = node, topic, on_change
+        self._name_wait_s = name_wait_s
+        self.count = 0
+        self._timer: Any = None
+        self._deadline_s = 0.0
+        self.callbacks = SubscriptionEventCallbacks(matched=self._on_matched)
+
+    def _on_matched(self, info: Any) -> None:
+        self.count = info.current_count
+        names = publisher_nodes(self._node, self._topic)
+        named = len(names) >= self.count
+        self._on_change(self.count, names, named)
+        if not named and self._timer is None:
+            self._deadline_s = time.monotonic() + self._name_wait_s
+            self._timer = self._node.create_timer(_NAME_POLL_S, self._poll_names,
+                                                  clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _poll_names(self) -> None:
+        names = publisher_nodes(self._node, self._topic)
+        if len(names) >= self.count or time.monotonic() > self._deadline_s:
+            self._node.destroy_timer(self._timer)
+            self._timer = None
+            self._on_change(self.count, names, True)
