@@ -38,7 +38,7 @@ def _imports_ros_at_module_level(path: Path) -> bool:
             names += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module:
             names.append(node.module)
-    ros_free = ("quad_sim.ros.domains", "quad_sim.ros.stop")
+    ros_free = ("quad_sim.ros.domains", "quad_sim.ros.stop", "quad_sim.ros.security")
     return any((n.split(".")[0] in ("rclpy", "rcl_interfaces", "builtin_interfaces")
                 or n.split(".")[0].endswith(("_msgs", "_srvs"))
                 or (n.startswith(("quad_sim.ros", "quad_sim.nodes", "fuzzy_hover_control.nodes",

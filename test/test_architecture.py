@@ -31,7 +31,7 @@ ROS_PACKAGES = {"rclpy", "rcl_interfaces", "builtin_interfaces", "rosgraph_msgs"
 ROS_ALLOWED = ("quad_sim.nodes.", "quad_sim.ros.", "fuzzy_hover_control.nodes.",
                "fuzzy_hover_control.mission.recorder", "fuzzy_hover_control.cli.bringup")
 ROS_LAZY_ONLY = ("fuzzy_hover_control.cli.",)  # the command line: ROS inside functions only
-ROS_FREE_CONTRACT = ("quad_sim.ros.stop",)     # part of quad_sim.ros, but no rclpy
+ROS_FREE_CONTRACT = ("quad_sim.ros.stop", "quad_sim.ros.security")  # part of quad_sim.ros, no rclpy
 
 
 def is_ros(name: str) -> bool:
