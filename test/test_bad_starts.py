@@ -54,6 +54,13 @@ def test_params_file_missing_or_unreadable(ros, tmp_path, problem):
     assert str(path) in _one_line(out)
 
 
+def test_unknown_scenario_is_named_with_the_known_ones(ros, tmp_path):
+    out = _bringup(ros, "--headless", "--scenario", "no_such_scenario", "--out", str(tmp_path / "o"))
+    assert out.returncode == 2
+    line = _one_line(out)
+    assert "scenario 'no_such_scenario' not found" in line and "hover_8m_gust" in line
+
+
 def test_scenario_with_a_wrong_field(ros, tmp_path):
     scenario = tmp_path / "bad.yaml"
     scenario.write_text("mission:\n  description: a typo\n  duration_s: 5.0\n"

@@ -113,11 +113,10 @@ def test_controller_hearing_two_altitude_publishers_fails_safe_and_names_them(ro
     ctrl = ros.start("controller_node", params_file=hover_yaml)
     ros.spin_until(lambda: states and states[-1].mode == "control", 20.0, "the controller in control")
     other = ros.start("sim_node", "-r", "__node:=other_sim", params_file=hover_yaml, name="other_sim")
-    ros.spin_until(lambda: "altitude from 2 publishers" in ctrl.output(), 15.0, "the warning")
+    ros.spin_until(lambda: "failsafe until one is left" in ctrl.output(), 15.0, "the warning")
     ros.spin_until(lambda: states[-1].mode == "failsafe", 5.0, "the failsafe")
-    line = next(ln for ln in ctrl.output().splitlines() if "altitude from 2 publishers" in ln)
-    assert "WARN" in line and "/other_sim" in line and "/sim_node" in line
-    assert "failsafe until one is left" in line
+    line = next(ln for ln in ctrl.output().splitlines() if "failsafe until one is left" in ln)
+    assert "WARN" in line and "altitude from 2 publishers (/other_sim, /sim_node)" in line
 
     _set(ros, "controller_node", "accept_multiple_altitude_publishers", True, Parameter.Type.BOOL)
     ros.spin_until(lambda: "flown on as redundant sources" in ctrl.output(), 5.0, "the redundancy note")

@@ -474,8 +474,9 @@ def main(argv: Optional[list[str]] = None) -> int:
             for kind in CONTROLLER_KINDS:
                 make_controller(kind, gains.get(kind, {}), quad)
             notes.append("controller_node also reads " + ", ".join(map(str, args.controller_params)))
-    except OSError as exc:
-        print(f"[hover_bringup] error: cannot read {exc.filename}: {exc.strerror}", file=sys.stderr)
+    except OSError as exc:  # a file that is missing or unreadable: its name and the reason
+        what = f"cannot read {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+        print(f"[hover_bringup] error: {what}", file=sys.stderr)
         return EXIT_BAD_START
     except (ValueError, yaml.YAMLError) as exc:
         print(f"[hover_bringup] error: {str(exc).strip()}".splitlines()[0], file=sys.stderr)

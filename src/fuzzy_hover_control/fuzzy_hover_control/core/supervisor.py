@@ -150,7 +150,8 @@ class AltitudeSupervisor:
         sample after a single publisher is left.
         """
         if count > 1:
-            text = f"altitude from {count} publishers ({', '.join(names) or 'names not yet known'})"
+            unnamed = [f"{count - len(names)} not yet named"] if len(names) < count else []
+            text = f"altitude from {count} publishers ({', '.join([*names, *unnamed])})"
             if self.settings.accept_multiple_altitude_publishers:
                 self.source_fault = None
                 return f"{text}: flown on as redundant sources (accept_multiple_altitude_publishers)"

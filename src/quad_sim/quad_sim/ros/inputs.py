@@ -101,7 +101,7 @@ class PublisherWatch:
     """
 
     def __init__(self, node: Node, topic: str,
-                 on_change: Callable[[int, list[str], bool], None], name_wait_s: float = 2.0) -> None:
+                 on_change: Callable[[int, list[str], bool], None], name_wait_s: float = 5.0) -> None:
         self._node, self._topic, self._on_change = node, topic, on_change
         self._name_wait_s = name_wait_s
         self.count = 0
