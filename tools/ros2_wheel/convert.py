@@ -1,0 +1,221 @@
+"""Messages to YAML and YAML to messages, from the classes' own introspection.
+
+A generated message class lists its fields (``get_fields_and_field_types()``)
+and their ``rosidl_parser.definition`` types (``SLOT_TYPES``), in order; that
+is all these functions read. No DDS, no rclpy.
+
+The YAML layout is the one ``ros2 topic echo`` prints: block style, fields in
+declaration order, byte values as characters, ``--no-arr`` replacing arrays
+and sequences by a description such as ``'<array type: double[36]>'``.
+"""
+
+from __future__ import annotations
+
+import array
+from typing import Any, Callable, Optional
+
+import numpy
+import yaml
+from rosidl_parser.definition import (AbstractGenericString, AbstractNestedType,
+                                      AbstractWString, Array, BasicType,
+                                      BoundedSequence, NamedType, NamespacedType,
+                                      UnboundedSequence)
+
+from ros2_wheel.typenames import message_class_of
+
+_FLOATS = {"float", "double", "long double"}
+_INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
+         "char", "wchar"}
+_Dumper: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+_NO_WRAP = 2**31 - 1  # libyaml's emitter takes a C int
+
+
+class FieldError(ValueError):
+    """A YAML value that does not fit the message; the text names the field."""
+
+
+def fields(msg_or_class: Any) -> list[tuple[str, Any]]:
+    """(name, rosidl type) of each field, in declaration order."""
+    return list(zip(msg_or_class.get_fields_and_field_types(), msg_or_class.SLOT_TYPES))
+
+
+def is_message(value: Any) -> bool:
+    return hasattr(value, "get_fields_and_field_types") and hasattr(value, "SLOT_TYPES")
+
+
+def type_label(t: Any) -> str:
+    """A field's element type as the abbreviations name it (``double``, ``string``...)."""
+    if isinstance(t, BasicType):
+        return str(t.typename)
+    if isinstance(t, AbstractWString):
+        return "wstring"
+    if isinstance(t, AbstractGenericString):
+        return "string"
+    if isinstance(t, NamespacedType):
+        return "/".join(t.namespaced_name())
+    if isinstance(t, NamedType):
+        return str(t.name)
+    return "unknown"
+
+
+def _abbreviation(value: Any, t: Any) -> str:
+    label = type_label(t.value_type)
+    if isinstance(t, Array):
+        return f"<array type: {label}[{t.size}]>"
+    if isinstance(t, BoundedSequence):
+        return f"<sequence type: {label}[{t.maximum_size}], length: {len(value)}>"
+    if isinstance(t, UnboundedSequence):
+        return f"<sequence type: {label}, length: {len(value)}>"
+    return "unknown"
+
+
+def to_plain(value: Any, t: Any = None, *, truncate_length: Optional[int] = None,
+             no_arr: bool = False, no_str: bool = False) -> Any:
+    """A message (or field value) as dicts, lists, numbers and strings."""
+    def again(v: Any, vt: Any = None) -> Any:
+        return to_plain(v, vt, truncate_length=truncate_length, no_arr=no_arr, no_str=no_str)
+
+    if is_message(value):
+        return {name: again(getattr(value, name), ft) for name, ft in fields(value)}
+    if isinstance(value, bytes):
+        text = "".join(chr(c) for c in value[:truncate_length])
+        return text + "..." if truncate_length is not None and len(value) > truncate_length else text
+    if isinstance(value, str):
+        if no_str:
+            return f"<string length: <{len(value)}>>"
+        if truncate_length is not None and len(value) > truncate_length:
+            return value[:truncate_length] + "..."
+        return value
+    if isinstance(value, (list, tuple, array.array, numpy.ndarray)):
+        if no_arr and isinstance(t, AbstractNestedType):
+            return _abbreviation(value, t)
+        items = [again(v) for v in value[:truncate_length]]
+        if truncate_length is not None and len(value) > truncate_length:
+            items.append("...")
+        return items
+    if isinstance(value, numpy.generic):
+        return value.item()
+    return value
+
+
+def message_to_yaml(msg: Any, *, truncate_length: Optional[int] = None,
+                    no_arr: bool = False, no_str: bool = False, flow_style: bool = False) -> str:
+    """``msg`` (or a field of it) as ``ros2 topic echo`` prints it, without the ``---``."""
+    plain = to_plain(msg, truncate_length=truncate_length, no_arr=no_arr, no_str=no_str)
+    return dump_yaml(plain, flow_style=flow_style)
+
+
+def dump_yaml(plain: Any, *, flow_style: bool = False, sort_keys: bool = False,
+              width: int = _NO_WRAP) -> str:
+    """Block-style YAML (libyaml's emitter when PyYAML has it: the same text, faster)."""
+    return yaml.dump(plain, Dumper=_Dumper, allow_unicode=True, width=width,
+                     default_flow_style=flow_style, sort_keys=sort_keys)
+
+
+def parse_yaml_values(text: str) -> dict[str, Any]:
+    """The YAML argument of ``pub``/``call``; ``yaml.YAMLError`` when it does not parse."""
+    values = yaml.safe_load(text)
+    if values is None:
+        return {}
+    if not isinstance(values, dict):
+        raise FieldError("The passed value needs to be a dictionary in YAML format")
+    return values
+
+
+def yaml_error_text(exc: Exception) -> str:
+    """A YAML error as the last lines of the real command line's traceback show it."""
+    return f"{type(exc).__module__}.{type(exc).__name__}: {exc}"
+
+
+TimeSetter = Callable[[Any], None]
+
+
+def set_fields(msg: Any, values: dict[str, Any], *, expand_auto: bool = False,
+               path: str = "") -> list[TimeSetter]:
+    """Fill ``msg`` from ``values`` (a dict from YAML), in place.
+
+    Raises :class:`FieldError` naming the field for an unknown name or a value
+    of the wrong kind; ``msg`` may then be partly filled, so build a fresh one.
+    With ``expand_auto``, a ``Header`` given as ``auto`` or a ``Time`` given as
+    ``now`` is stamped on every publish: the returned setters do that.
+    """
+    setters: list[TimeSetter] = []
+    if not isinstance(values, dict):
+        raise FieldError(f"{path or type(msg).__name__}: expected a mapping of fields, got {values!r}")
+    types = dict(fields(msg))
+    for name, value in values.items():
+        where = f"{path}.{name}" if path else str(name)
+        if name not in types:
+            raise FieldError(f"'{type(msg).__name__}' object has no attribute '{name}'")
+        t = types[name]
+        if expand_auto and isinstance(t, NamespacedType):
+            full = "/".join(t.namespaced_name())
+            if full == "std_msgs/msg/Header" and value == "auto":
+                header = getattr(msg, name)
+                setters.append(lambda stamp, h=header: setattr(h, "stamp", stamp))
+                continue
+            if full == "builtin_interfaces/msg/Time" and value == "now":
+                setters.append(lambda stamp, m=msg, n=name: setattr(m, n, stamp))
+                continue
+        converted, more = _convert(value, t, where, expand_auto)
+        setters += more
+        try:
+            setattr(msg, name, converted)
+        except (AssertionError, TypeError, ValueError) as exc:
+            raise FieldError(f"field '{where}': {exc}") from None
+    return setters
+
+
+def _convert(value: Any, t: Any, where: str, expand_auto: bool) -> tuple[Any, list[TimeSetter]]:
+    if isinstance(t, NamespacedType):
+        sub = message_class_of(t)()
+        return sub, set_fields(sub, value, expand_auto=expand_auto, path=where)
+    if isinstance(t, AbstractNestedType):
+        if isinstance(value, (str, bytes)) and isinstance(t.value_type, BasicType) \
+                and t.value_type.typename in ("octet", "uint8"):
+            value = list(value.encode() if isinstance(value, str) else value)
+        if not isinstance(value, list):
+            raise FieldError(f"field '{where}': expected a list, got {value!r}")
+        setters: list[TimeSetter] = []
+        items = []
+        for i, item in enumerate(value):
+            converted, more = _convert(item, t.value_type, f"{where}[{i}]", expand_auto)
+            items.append(converted)
+            setters += more
+        return items, setters
+    if isinstance(t, BasicType):
+        return _basic(value, t.typename, where), []
+    if isinstance(t, AbstractGenericString):
+        if isinstance(value, (dict, list)):
+            raise FieldError(f"field '{where}': expected text, got {value!r}")
+        return str(value), []
+    return value, []
+
+
+def _basic(value: Any, typename: str, where: str) -> Any:
+    if typename == "boolean":
+        if not isinstance(value, bool):
+            raise FieldError(f"field '{where}': expected true or false, got {value!r}")
+        return value
+    if typename == "octet":
+        if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 255:
+            return bytes([value])
+        if isinstance(value, (str, bytes)) and len(value) == 1:
+            return value.encode("latin-1") if isinstance(value, str) else value
+        raise FieldError(f"field '{where}': expected a byte (0..255 or one character), got {value!r}")
+    if typename in _FLOATS:
+        if isinstance(value, str):  # YAML 1.1 reads 1e-3 as text
+            try:
+                return float(value)
+            except ValueError:
+                raise FieldError(f"field '{where}': expected a number, got {value!r}") from None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise FieldError(f"field '{where}': expected a number, got {value!r}")
+        return float(value)
+    if typename in _INTS:
+        if isinstance(value, str) and len(value) == 1 and typename in ("char", "wchar"):
+            return ord(value)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise FieldError(f"field '{where}': expected an integer, got {value!r}")
+        return value
+    return value
