@@ -1,9 +1,9 @@
 # Put the built workspace into the current shell:   source env.sh
 # (after `make build`, `make run` or `make test` has created .venv and install/).
-# Then any node starts by hand, e.g.
-#   sim_node --ros-args --params-file config/hover.yaml      (wheel set-up)
+# Then any node starts by hand, on both set-ups:
 #   ros2 run quad_sim sim_node --ros-args --params-file config/hover.yaml
-# where the ros2 command line is installed (stock ROS 2 Jazzy).
+# `ros2` is the stock install's own, or with the wheels the workspace's
+# (.venv/bin/ros2 -> tools/ros2_wheel; README "Using the nodes by hand").
 _hover_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")" && pwd)"
 if [ ! -d "$_hover_root/.venv" ] || [ ! -f "$_hover_root/install/setup.bash" ]; then
     echo "env.sh: run 'make build' in $_hover_root first" >&2
@@ -22,7 +22,7 @@ fi
 COLCON_TRACE= source "$_hover_root/install/setup.bash" 2>/dev/null
 # Safe default: discovery stays on this host unless the caller opened it up.
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
-# Executables of the workspace on PATH (the ros2 CLI may be missing).
+# Executables of the workspace on PATH too (sim_node --ros-args ...).
 for _pkg in quad_sim fuzzy_hover_control; do
     case ":$PATH:" in *":$_hover_root/install/$_pkg/lib/$_pkg:"*) ;;
         *) PATH="$_hover_root/install/$_pkg/lib/$_pkg:$PATH" ;; esac

@@ -24,8 +24,8 @@ from rosidl_parser.definition import (AbstractGenericString, AbstractNestedType,
 from ros2_wheel.typenames import message_class_of
 
 _FLOATS = {"float", "double", "long double"}
-_INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64",
-         "char", "wchar"}
+_INT_BITS = {"int8": 8, "uint8": 8, "int16": 16, "uint16": 16, "int32": 32, "uint32": 32,
+             "int64": 64, "uint64": 64, "char": 8, "wchar": 16}
 _Dumper: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 _NO_WRAP = 2**31 - 1  # libyaml's emitter takes a C int
 
@@ -105,10 +105,23 @@ def message_to_yaml(msg: Any, *, truncate_length: Optional[int] = None,
     return dump_yaml(plain, flow_style=flow_style)
 
 
+class _FlowListsDumper(_Dumper):  # type: ignore[misc, valid-type]
+    """``--flow-style``: sequences inline, mappings still one field a line."""
+
+
+def _mapping_in_block(dumper: Any, data: dict) -> Any:
+    items = [(dumper.represent_data(k), dumper.represent_data(v)) for k, v in data.items()]
+    return yaml.MappingNode("tag:yaml.org,2002:map", items)
+
+
+_FlowListsDumper.add_representer(dict, _mapping_in_block)
+
+
 def dump_yaml(plain: Any, *, flow_style: bool = False, sort_keys: bool = False,
               width: int = _NO_WRAP) -> str:
     """Block-style YAML (libyaml's emitter when PyYAML has it: the same text, faster)."""
-    return yaml.dump(plain, Dumper=_Dumper, allow_unicode=True, width=width,
+    dumper = _FlowListsDumper if flow_style else _Dumper
+    return yaml.dump(plain, Dumper=dumper, allow_unicode=True, width=width,
                      default_flow_style=flow_style, sort_keys=sort_keys)
 
 
@@ -176,6 +189,10 @@ def _convert(value: Any, t: Any, where: str, expand_auto: bool) -> tuple[Any, li
             value = list(value.encode() if isinstance(value, str) else value)
         if not isinstance(value, list):
             raise FieldError(f"field '{where}': expected a list, got {value!r}")
+        if isinstance(t, Array) and len(value) != t.size:
+            raise FieldError(f"field '{where}': expected {t.size} values, got {len(value)}")
+        if isinstance(t, BoundedSequence) and len(value) > t.maximum_size:
+            raise FieldError(f"field '{where}': at most {t.maximum_size} values, got {len(value)}")
         setters: list[TimeSetter] = []
         items = []
         for i, item in enumerate(value):
@@ -188,7 +205,11 @@ def _convert(value: Any, t: Any, where: str, expand_auto: bool) -> tuple[Any, li
     if isinstance(t, AbstractGenericString):
         if isinstance(value, (dict, list)):
             raise FieldError(f"field '{where}': expected text, got {value!r}")
-        return str(value), []
+        text = str(value)
+        limit = getattr(t, "maximum_size", None)
+        if isinstance(limit, int) and len(text) > limit:
+            raise FieldError(f"field '{where}': at most {limit} characters, got {len(text)}")
+        return text, []
     return value, []
 
 
@@ -212,10 +233,14 @@ def _basic(value: Any, typename: str, where: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise FieldError(f"field '{where}': expected a number, got {value!r}")
         return float(value)
-    if typename in _INTS:
-        if isinstance(value, str) and len(value) == 1 and typename in ("char", "wchar"):
-            return ord(value)
+    if typename in _INT_BITS:
         if isinstance(value, bool) or not isinstance(value, int):
             raise FieldError(f"field '{where}': expected an integer, got {value!r}")
+        bits = _INT_BITS[typename]
+        low, high = (0, 2**bits - 1) if typename.startswith("u") or typename == "char" \
+            else (-(2**(bits - 1)), 2**(bits - 1) - 1)
+        if not low <= value <= high:
+            raise FieldError(f"field '{where}': {value} is outside the {typename} range "
+                             f"[{low}, {high}]")
         return value
     return value
