@@ -1,0 +1,133 @@
+"""The workspace's ``ros2`` (tools/ros2_wheel) where no DDS is needed: where it is
+installed, help, unsupported verbs, ``pkg``, ``interface`` and ``run``'s errors."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _bootstrap(tmp_path: Path, monkeypatch):
+    spec = importlib.util.spec_from_file_location("bootstrap", ROOT / "tools" / "bootstrap.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    venv = tmp_path / "venv"
+    (venv / "bin").mkdir(parents=True)
+    monkeypatch.setattr(module, "VENV", venv)
+    return module, venv / "bin" / "ros2"
+
+
+def test_bootstrap_installs_our_ros2_only_for_the_wheels(tmp_path, monkeypatch):
+    b, launcher = _bootstrap(tmp_path, monkeypatch)
+    monkeypatch.delenv("ROS_DISTRO", raising=False)
+    b.install_ros2_command(b.stock_mode())
+    assert os.access(launcher, os.X_OK)
+    text = launcher.read_text()
+    assert text.startswith(f"#!{tmp_path / 'venv' / 'bin' / 'python'}\n")
+    assert f"sys.path.insert(0, {str(ROOT / 'tools')!r})" in text
+
+    # A stock install sourced: the real ros2 of /opt/ros must stay the one on PATH.
+    monkeypatch.setenv("ROS_DISTRO", "jazzy")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", "/opt/ros/jazzy")
+    assert b.stock_mode() is True
+    b.install_ros2_command(b.stock_mode())
+    assert not launcher.exists()
+
+
+def test_the_venv_of_this_workspace_has_it():
+    """make (wheels, as on this machine) put it on PATH after `source env.sh`."""
+    if os.environ.get("ROS_DISTRO") == "jazzy" and not os.environ.get("AMENT_PREFIX_PATH", "") \
+            .startswith(str(ROOT)):
+        pytest.skip("stock install: ros2 is the install's own")
+    assert shutil.which("ros2") == str(ROOT / ".venv" / "bin" / "ros2")
+
+
+def ros2(*args: str, timeout: float = 30) -> subprocess.CompletedProcess:
+    return subprocess.run(["ros2", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_help_lists_the_verbs():
+    out = ros2("--help")
+    assert out.returncode == 0
+    for verb in ("interface", "node", "param", "pkg", "run", "service", "topic"):
+        assert f"    {verb} " in out.stdout
+    assert "launch, bag, action" in out.stdout
+    topic = ros2("topic", "--help")
+    assert topic.returncode == 0 and "echo" in topic.stdout and "hz" in topic.stdout
+    echo = ros2("topic", "echo", "--help")
+    assert echo.returncode == 0
+    for option in ("--once", "--field", "--qos-reliability", "--qos-durability", "--no-arr"):
+        assert option in echo.stdout
+    assert ros2("topic").stdout == topic.stdout  # a group without a verb prints its help
+
+
+@pytest.mark.parametrize("verb", ["launch", "bag", "action", "lifecycle", "doctor", "component"])
+def test_an_unsupported_verb_says_what_exists(verb):
+    out = ros2(verb, "whatever")
+    assert out.returncode == 2 and out.stdout == ""
+    assert out.stderr.startswith(f"ros2: '{verb}' is not a verb of this workspace's ros2")
+    assert "has: interface, node, param, pkg, run, service, topic." in out.stderr
+    assert "comes with a stock ROS 2 Jazzy install" in out.stderr
+
+
+def test_pkg_verbs():
+    listed = ros2("pkg", "list").stdout.splitlines()
+    assert {"hover_msgs", "quad_sim", "fuzzy_hover_control", "std_msgs"} <= set(listed)
+    assert listed == sorted(listed)
+    assert ros2("pkg", "executables", "quad_sim").stdout == \
+        "quad_sim disturbance_node\nquad_sim sim_node\n"
+    assert ros2("pkg", "prefix", "quad_sim").stdout == f"{ROOT / 'install' / 'quad_sim'}\n"
+    for args in (("prefix", "nope"), ("executables", "nope")):
+        out = ros2("pkg", *args)
+        assert (out.returncode, out.stderr) == (1, "Package not found\n")
+
+
+def test_run_errors():
+    out = ros2("run", "nope", "sim_node")
+    assert (out.returncode, out.stderr) == (1, "Package 'nope' not found\n")
+    out = ros2("run", "quad_sim", "nope")
+    assert (out.returncode, out.stderr) == (1, "No executable found\n")
+
+
+def test_run_passes_the_arguments_and_the_exit_status():
+    out = ros2("run", "fuzzy_hover_control", "hover_bringup", "--scenario", "no_such_scenario")
+    assert out.returncode != 0
+    assert "no_such_scenario" in out.stdout + out.stderr
+
+
+def test_interface_show_expands_nested_types():
+    out = ros2("interface", "show", "geometry_msgs/msg/PoseStamped")
+    assert out.returncode == 0
+    assert out.stdout.startswith("# A Pose with reference coordinate frame and timestamp\n\n"
+                                 "std_msgs/Header header\n\tbuiltin_interfaces/Time stamp\n"
+                                 "\t\tint32 sec\n\t\tuint32 nanosec\n\tstring frame_id\n"
+                                 "Pose pose\n\tPoint position\n\t\tfloat64 x\n")
+    srv = ros2("interface", "show", "hover_msgs/srv/TriggerGust").stdout
+    definition = (ROOT / "src" / "hover_msgs" / "srv" / "TriggerGust.srv").read_text()
+    assert srv == definition.rstrip("\n") + "\n"
+
+
+@pytest.mark.parametrize("name, message", [
+    ("hover_msgs/msg/Nope", "Could not find the interface "
+                            f"'{ROOT / 'install' / 'hover_msgs' / 'share' / 'hover_msgs' / 'msg' / 'Nope.idl'}'"),
+    ("nope_msgs/msg/Nope", "Unknown package 'nope_msgs'"),
+    ("Nope", "Invalid name 'Nope'. Expected three parts separated by '/'"),
+])
+def test_interface_show_unknown(name, message):
+    out = ros2("interface", "show", name)
+    assert (out.returncode, out.stdout, out.stderr) == (1, "", message + "\n")
+
+
+def test_interface_list():
+    out = ros2("interface", "list", "-s").stdout.splitlines()
+    assert out[0] == "Services:"
+    assert "    hover_msgs/srv/TriggerGust" in out and "    std_srvs/srv/Trigger" in out
+    msgs = ros2("interface", "list").stdout
+    assert "    hover_msgs/msg/ControllerState\n" in msgs and "Actions:" in msgs
