@@ -116,7 +116,7 @@ def test_interface_show_expands_nested_types():
 
 @pytest.mark.parametrize("name, message", [
     ("hover_msgs/msg/Nope", "Could not find the interface "
-                            f"'{ROOT / 'install' / 'hover_msgs' / 'share' / 'hover_msgs' / 'msg' / 'Nope.idl'}'"),
+     f"'{ROOT / 'install' / 'hover_msgs' / 'share' / 'hover_msgs' / 'msg' / 'Nope.idl'}'"),
     ("nope_msgs/msg/Nope", "Unknown package 'nope_msgs'"),
     ("Nope", "Invalid name 'Nope'. Expected three parts separated by '/'"),
 ])

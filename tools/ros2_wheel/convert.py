@@ -12,6 +12,7 @@ and sequences by a description such as ``'<array type: double[36]>'``.
 from __future__ import annotations
 
 import array
+from functools import partial
 from typing import Any, Callable, Optional
 
 import numpy
@@ -72,24 +73,18 @@ def _abbreviation(value: Any, t: Any) -> str:
 def to_plain(value: Any, t: Any = None, *, truncate_length: Optional[int] = None,
              no_arr: bool = False, no_str: bool = False) -> Any:
     """A message (or field value) as dicts, lists, numbers and strings."""
-    def again(v: Any, vt: Any = None) -> Any:
-        return to_plain(v, vt, truncate_length=truncate_length, no_arr=no_arr, no_str=no_str)
-
+    opts: dict[str, Any] = {"truncate_length": truncate_length, "no_arr": no_arr, "no_str": no_str}
     if is_message(value):
-        return {name: again(getattr(value, name), ft) for name, ft in fields(value)}
-    if isinstance(value, bytes):
-        text = "".join(chr(c) for c in value[:truncate_length])
-        return text + "..." if truncate_length is not None and len(value) > truncate_length else text
-    if isinstance(value, str):
-        if no_str:
-            return f"<string length: <{len(value)}>>"
-        if truncate_length is not None and len(value) > truncate_length:
-            return value[:truncate_length] + "..."
-        return value
+        return {name: to_plain(getattr(value, name), ft, **opts) for name, ft in fields(value)}
+    if isinstance(value, (bytes, str)):
+        return _text(value, truncate_length, no_str)
     if isinstance(value, (list, tuple, array.array, numpy.ndarray)):
         if no_arr and isinstance(t, AbstractNestedType):
             return _abbreviation(value, t)
-        items = [again(v) for v in value[:truncate_length]]
+        if isinstance(value, (numpy.ndarray, array.array)):  # numbers only: no recursion
+            items = value[:truncate_length].tolist()
+        else:
+            items = [to_plain(v, **opts) for v in value[:truncate_length]]
         if truncate_length is not None and len(value) > truncate_length:
             items.append("...")
         return items
@@ -98,14 +93,118 @@ def to_plain(value: Any, t: Any = None, *, truncate_length: Optional[int] = None
     return value
 
 
+def _text(value: bytes | str, truncate_length: Optional[int], no_str: bool) -> str:
+    """Bytes as characters; strings hidden (``--no-str``) or cut after ``truncate_length``."""
+    if isinstance(value, bytes):
+        text = "".join(chr(c) for c in value[:truncate_length])
+    elif no_str:
+        return f"<string length: <{len(value)}>>"
+    else:
+        text = value[:truncate_length]
+    return text + "..." if truncate_length is not None and len(value) > truncate_length else text
+
+
 def message_to_yaml(msg: Any, *, truncate_length: Optional[int] = None,
                     no_arr: bool = False, no_str: bool = False, flow_style: bool = False) -> str:
     """``msg`` (or a field of it) as ``ros2 topic echo`` prints it, without the ``---``."""
     plain = to_plain(msg, truncate_length=truncate_length, no_arr=no_arr, no_str=no_str)
+    if not flow_style and isinstance(plain, dict):
+        try:
+            return "".join(line + "\n" for line in _block_mapping(plain, 0))
+        except _NotSimple:
+            pass
     return dump_yaml(plain, flow_style=flow_style)
 
 
-class _FlowListsDumper(_Dumper):  # type: ignore[misc, valid-type]
+# --- A fast block-style writer for messages (echo at 500 Hz): PyYAML's layout
+# (sequences in a mapping not indented, floats as PyYAML writes them), with
+# each distinct string quoted by PyYAML itself once. Anything it does not know
+# (a multi-line string) goes to PyYAML whole.
+
+class _NotSimple(Exception):
+    pass
+
+
+_STRINGS: dict[str, str] = {}
+
+
+def _scalar(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return _float_text(value)
+    if isinstance(value, str):
+        return _string_text(value)
+    raise _NotSimple(value)
+
+
+def _float_text(value: float) -> str:
+    """A float as PyYAML writes it: .nan, .inf, and 1.0e-05 rather than 1e-05."""
+    if value != value:
+        return ".nan"
+    if value in (float("inf"), float("-inf")):
+        return ".inf" if value > 0 else "-.inf"
+    text = repr(value).lower()
+    return text.replace("e", ".0e", 1) if "." not in text and "e" in text else text
+
+
+def _string_text(value: str) -> str:
+    """A string as PyYAML writes it in a mapping (plain or quoted), asked once."""
+    quoted = _STRINGS.get(value)
+    if quoted is None:
+        quoted = dump_yaml({"k": value})[3:-1]
+        if "\n" in quoted:
+            raise _NotSimple(value)
+        if len(_STRINGS) < 4096:
+            _STRINGS[value] = quoted
+    return quoted
+
+
+def _block_mapping(data: dict, indent: int) -> list[str]:
+    pad = " " * indent
+    lines = []
+    for key, value in data.items():
+        head = f"{pad}{_scalar(key)}:"
+        if isinstance(value, dict) and value:
+            lines.append(head)
+            lines += _block_mapping(value, indent + 2)
+        elif isinstance(value, list) and value:
+            lines.append(head)
+            lines += _block_sequence(value, indent)
+        else:
+            lines.append(f"{head} {_empty_or_scalar(value)}")
+    return lines
+
+
+def _block_sequence(items: list, indent: int) -> list[str]:
+    pad = " " * indent
+    lines = []
+    for item in items:
+        if isinstance(item, dict) and item:
+            inner = _block_mapping(item, indent + 2)
+        elif isinstance(item, list) and item:
+            inner = _block_sequence(item, indent + 2)
+        else:
+            lines.append(f"{pad}- {_empty_or_scalar(item)}")
+            continue
+        lines.append(f"{pad}- {inner[0][indent + 2:]}")
+        lines += inner[1:]
+    return lines
+
+
+def _empty_or_scalar(value: Any) -> str:
+    if isinstance(value, dict):
+        return "{}"
+    if isinstance(value, list):
+        return "[]"
+    return _scalar(value)
+
+
+class _FlowListsDumper(_Dumper):
     """``--flow-style``: sequences inline, mappings still one field a line."""
 
 
@@ -164,11 +263,10 @@ def set_fields(msg: Any, values: dict[str, Any], *, expand_auto: bool = False,
         if expand_auto and isinstance(t, NamespacedType):
             full = "/".join(t.namespaced_name())
             if full == "std_msgs/msg/Header" and value == "auto":
-                header = getattr(msg, name)
-                setters.append(lambda stamp, h=header: setattr(h, "stamp", stamp))
+                setters.append(partial(setattr, getattr(msg, name), "stamp"))
                 continue
             if full == "builtin_interfaces/msg/Time" and value == "now":
-                setters.append(lambda stamp, m=msg, n=name: setattr(m, n, stamp))
+                setters.append(partial(setattr, msg, name))
                 continue
         converted, more = _convert(value, t, where, expand_auto)
         setters += more
@@ -184,22 +282,7 @@ def _convert(value: Any, t: Any, where: str, expand_auto: bool) -> tuple[Any, li
         sub = message_class_of(t)()
         return sub, set_fields(sub, value, expand_auto=expand_auto, path=where)
     if isinstance(t, AbstractNestedType):
-        if isinstance(value, (str, bytes)) and isinstance(t.value_type, BasicType) \
-                and t.value_type.typename in ("octet", "uint8"):
-            value = list(value.encode() if isinstance(value, str) else value)
-        if not isinstance(value, list):
-            raise FieldError(f"field '{where}': expected a list, got {value!r}")
-        if isinstance(t, Array) and len(value) != t.size:
-            raise FieldError(f"field '{where}': expected {t.size} values, got {len(value)}")
-        if isinstance(t, BoundedSequence) and len(value) > t.maximum_size:
-            raise FieldError(f"field '{where}': at most {t.maximum_size} values, got {len(value)}")
-        setters: list[TimeSetter] = []
-        items = []
-        for i, item in enumerate(value):
-            converted, more = _convert(item, t.value_type, f"{where}[{i}]", expand_auto)
-            items.append(converted)
-            setters += more
-        return items, setters
+        return _convert_sequence(value, t, where, expand_auto)
     if isinstance(t, BasicType):
         return _basic(value, t.typename, where), []
     if isinstance(t, AbstractGenericString):
@@ -213,34 +296,65 @@ def _convert(value: Any, t: Any, where: str, expand_auto: bool) -> tuple[Any, li
     return value, []
 
 
+def _convert_sequence(value: Any, t: Any, where: str,
+                      expand_auto: bool) -> tuple[list[Any], list[TimeSetter]]:
+    if isinstance(value, (str, bytes)) and isinstance(t.value_type, BasicType) \
+            and t.value_type.typename in ("octet", "uint8"):
+        value = list(value.encode() if isinstance(value, str) else value)
+    if not isinstance(value, list):
+        raise FieldError(f"field '{where}': expected a list, got {value!r}")
+    if isinstance(t, Array) and len(value) != t.size:
+        raise FieldError(f"field '{where}': expected {t.size} values, got {len(value)}")
+    if isinstance(t, BoundedSequence) and len(value) > t.maximum_size:
+        raise FieldError(f"field '{where}': at most {t.maximum_size} values, got {len(value)}")
+    setters: list[TimeSetter] = []
+    items = []
+    for i, item in enumerate(value):
+        converted, more = _convert(item, t.value_type, f"{where}[{i}]", expand_auto)
+        items.append(converted)
+        setters += more
+    return items, setters
+
+
 def _basic(value: Any, typename: str, where: str) -> Any:
     if typename == "boolean":
         if not isinstance(value, bool):
             raise FieldError(f"field '{where}': expected true or false, got {value!r}")
         return value
     if typename == "octet":
-        if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 255:
-            return bytes([value])
-        if isinstance(value, (str, bytes)) and len(value) == 1:
-            return value.encode("latin-1") if isinstance(value, str) else value
-        raise FieldError(f"field '{where}': expected a byte (0..255 or one character), got {value!r}")
+        return _octet(value, where)
     if typename in _FLOATS:
-        if isinstance(value, str):  # YAML 1.1 reads 1e-3 as text
-            try:
-                return float(value)
-            except ValueError:
-                raise FieldError(f"field '{where}': expected a number, got {value!r}") from None
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise FieldError(f"field '{where}': expected a number, got {value!r}")
-        return float(value)
+        return _float(value, where)
     if typename in _INT_BITS:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise FieldError(f"field '{where}': expected an integer, got {value!r}")
-        bits = _INT_BITS[typename]
-        low, high = (0, 2**bits - 1) if typename.startswith("u") or typename == "char" \
-            else (-(2**(bits - 1)), 2**(bits - 1) - 1)
-        if not low <= value <= high:
-            raise FieldError(f"field '{where}': {value} is outside the {typename} range "
-                             f"[{low}, {high}]")
-        return value
+        return _int(value, typename, where)
+    return value
+
+
+def _octet(value: Any, where: str) -> bytes:
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 255:
+        return bytes([value])
+    if isinstance(value, (str, bytes)) and len(value) == 1:
+        return value.encode("latin-1") if isinstance(value, str) else value
+    raise FieldError(f"field '{where}': expected a byte (0..255 or one character), got {value!r}")
+
+
+def _float(value: Any, where: str) -> float:
+    if isinstance(value, str):  # YAML 1.1 reads 1e-3 as text
+        try:
+            return float(value)
+        except ValueError:
+            raise FieldError(f"field '{where}': expected a number, got {value!r}") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise FieldError(f"field '{where}': expected a number, got {value!r}")
+    return float(value)
+
+
+def _int(value: Any, typename: str, where: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise FieldError(f"field '{where}': expected an integer, got {value!r}")
+    bits = _INT_BITS[typename]
+    unsigned = typename.startswith("u") or typename == "char"
+    low, high = (0, 2**bits - 1) if unsigned else (-(2**(bits - 1)), 2**(bits - 1) - 1)
+    if not low <= value <= high:
+        raise FieldError(f"field '{where}': {value} is outside the {typename} range [{low}, {high}]")
     return value

@@ -259,13 +259,14 @@ def run_echo(args: argparse.Namespace) -> int:
     return 0
 
 
-def run_pub(args: argparse.Namespace) -> int:
+def pub_message(type_name: str, text: str) -> tuple[Any, Any, list[convert.TimeSetter]]:
+    """(class, message filled from the YAML ``text``, stampers); CommandError if bad."""
     try:
-        msg_type = message_class(args.message_type)
+        msg_type = message_class(type_name)
     except UnknownType:
         raise CommandError("The passed message type is invalid") from None
     try:
-        values = convert.parse_yaml_values(args.values)
+        values = convert.parse_yaml_values(text)
     except yaml.YAMLError as exc:
         raise CommandError(convert.yaml_error_text(exc)) from None
     except convert.FieldError as exc:
@@ -275,6 +276,27 @@ def run_pub(args: argparse.Namespace) -> int:
         stampers = convert.set_fields(msg, values, expand_auto=True)
     except convert.FieldError as exc:
         raise CommandError(f"Failed to populate field: {exc}") from None
+    return msg_type, msg, stampers
+
+
+def _wait_for_readers(pub: Any, wanted: int, max_wait_s: Optional[float]) -> None:
+    started = time.monotonic()
+    # Discovery first (the real one spins 0.5 s with its daemon's graph at hand).
+    wait_for(lambda: pub.get_subscription_count() >= wanted, PUB_QUIET_WAIT_S)
+    if pub.get_subscription_count() >= wanted:
+        return
+    print(f"Waiting for at least {wanted} matching subscription(s)...")
+    while pub.get_subscription_count() < wanted:
+        if max_wait_s is not None and time.monotonic() - started >= max_wait_s:
+            raise CommandError(
+                f"Timed out waiting for subscribers: Expected {wanted} subcribers "
+                f"but only got {pub.get_subscription_count()} subscribers")
+        time.sleep(0.02)
+
+
+def run_pub(args: argparse.Namespace) -> int:
+    """Checks everything before it publishes: bad input changes nothing."""
+    msg_type, msg, stampers = pub_message(args.message_type, args.values)
     if args.rate <= 0:
         raise CommandError("rate must be greater than zero")
     times = 1 if args.once else args.times
@@ -287,21 +309,9 @@ def run_pub(args: argparse.Namespace) -> int:
     qos = qos_from_args(args)
     with command_node("topic_pub") as node:
         pub = node.create_publisher(msg_type, args.topic_name, qos)
-        started = time.monotonic()
-        # Discovery first (the real one spins 0.5 s with its daemon's graph at hand).
-        wait_for(lambda: pub.get_subscription_count() >= wait_subs, PUB_QUIET_WAIT_S)
-        if pub.get_subscription_count() < wait_subs:
-            print(f"Waiting for at least {wait_subs} matching subscription(s)...")
-            while pub.get_subscription_count() < wait_subs:
-                if args.max_wait_time_secs is not None and \
-                        time.monotonic() - started >= args.max_wait_time_secs:
-                    raise CommandError(
-                        f"Timed out waiting for subscribers: Expected {wait_subs} subcribers "
-                        f"but only got {pub.get_subscription_count()} subscribers")
-                time.sleep(0.02)
+        _wait_for_readers(pub, wait_subs, args.max_wait_time_secs)
         print("publisher: beginning loop")
         count = 0
-        period = 1.0 / args.rate
         next_time = time.monotonic()
         while times == 0 or count < times:
             stamp = node.get_clock().now().to_msg()
@@ -313,7 +323,7 @@ def run_pub(args: argparse.Namespace) -> int:
             pub.publish(msg)
             if times != 0 and count >= times:
                 break
-            next_time += period
+            next_time += 1.0 / args.rate
             time.sleep(max(0.0, next_time - time.monotonic()))
         if qos.reliability == QoSReliabilityPolicy.RELIABLE:
             pub.wait_for_all_acked()  # every matched reader has it before we leave
