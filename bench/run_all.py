@@ -43,7 +43,7 @@ def _step(results: dict, key: str, fn, *a, **kw) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
-    ap.add_argument("--only", nargs="*", help="sections to run (nodes headless lockstep fuzzy scale growth)")
+    ap.add_argument("--only", nargs="*", help="sections to run (nodes cli headless lockstep fuzzy scale growth)")
     ap.add_argument("--md-only", action="store_true",
                     help="rebuild results.md from results.json (and soak.json) without running")
     ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
@@ -67,11 +67,13 @@ def main(argv=None) -> int:
         results["rerun_sections"] = {"sections": args.only, "date": results["date"],
                                      "machine": results["machine"]}
         results["date"], results["machine"] = old["date"], old["machine"]
-    want = set(args.only or ["nodes", "headless", "lockstep", "fuzzy", "scale", "growth"])
+    want = set(args.only or ["nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth"])
     t0 = time.monotonic()
-    import ros_nodes, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
+    import ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
     if "nodes" in want:
         _step(results, "nodes", ros_nodes.run, *((8.0, 6.0) if q else (20.0, 12.0)))
+    if "cli" in want:
+        _step(results, "cli", ros2_cli.run, 8.0 if q else 20.0)
     if "headless" in want:
         _step(results, "headless", headless_speed.run, 10.0, 2.0 if q else 10.0)
     if "fuzzy" in want:
@@ -117,6 +119,23 @@ def ok(cond) -> str:
     return "-" if cond is None else ("**met**" if cond else "**missed**")
 
 
+def _cli_rows(c: dict) -> list:
+    """Issue 14 item 6: the sim's period p99 with our ros2 echo / hz attached."""
+    a, b, h = c["A_nothing_attached"]["sim"], c["B_echo_altitude"], c["C_hz_pose"]
+
+    def sim(w):
+        return (f"{f(w.get('rate_hz'), 1)} Hz, p99 {f(w.get('p99_ms_median'), 2)} ms "
+                f"(worst window {f(w.get('p99_ms_worst'), 2)})")
+    return [("ros2 echo / hz (issue 14)", f"sim, nothing attached ({c['window_s']:g} s)", sim(a), "", ""),
+            ("", "sim with `ros2 topic echo /altitude`", sim(b["sim"]), "", ""),
+            ("", "echo: printed / s, lost reported, CPU",
+             f"{f(b['printed_per_s'], 1)} /s, {b['lost_reported_in_window']}, {f(b['echo_cpu_pct'], 0)} %",
+             "keeps up with 500 Hz", ok(b["printed_per_s"] >= 0.97 * (b["sim"].get("rate_hz") or 500))),
+            ("", "sim with `ros2 topic hz /pose`", sim(h["sim"]), "", ""),
+            ("", "hz: last average rate printed, CPU",
+             f"{f(h['hz_last_rate'], 1)} Hz, {f(h['hz_cpu_pct'], 0)} %", "", "")]
+
+
 def markdown(r: dict) -> str:
     m, T = r["machine"], r["targets"]
     L = [f"# Benchmarks ({r['mode']} run)", "",
@@ -154,6 +173,9 @@ def markdown(r: dict) -> str:
                   f"{f(lat['publication_to_arrival']['p99'], 3)} ms", "", ""),
                  ("", "messages: altitude received / expected from stamps",
                   f"{n['listener']['altitude_received']} / {n['listener']['altitude_expected']}", "", "")]
+    c = r.get("cli", {})
+    if "B_echo_altitude" in c:
+        rows += _cli_rows(c)
     h = r.get("headless", {})
     if "ours" in h:
         rp = h["rotorpy"]

@@ -220,3 +220,18 @@ def test_float64_multi_array_layout():
     assert convert.message_to_yaml(msg) == (
         "layout:\n  dim:\n  - label: x\n    size: 2\n    stride: 2\n  data_offset: 0\n"
         "data:\n- 1.5\n- 2.5\n")
+
+
+@pytest.mark.parametrize("value", ["yes", "null", "", "123", "a: b", "it's", "\x01", "é", "  x",
+                                   "x\ny", "- item", "#hash", "~"])
+def test_echo_writer_quotes_strings_as_pyyaml(value):
+    """The fast block writer of echo and PyYAML agree, multi-line strings included."""
+    expected = yaml.safe_dump({"data": value}, allow_unicode=True, sort_keys=False, width=2**31 - 1)
+    assert convert.message_to_yaml(String(data=value)) == expected
+
+
+@pytest.mark.parametrize("value", [1e-05, 1e20, -4.3e-13, 0.1, 1e16, float("nan"), float("inf"),
+                                   float("-inf"), -0.0, 12345678901234567890.0])
+def test_echo_writer_writes_floats_as_pyyaml(value):
+    expected = yaml.safe_dump({"data": value}, sort_keys=False)
+    assert convert.message_to_yaml(Float64(data=value)) == expected
