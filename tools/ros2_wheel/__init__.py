@@ -9,4 +9,20 @@ syntax, output and exit statuses. ``tools/bootstrap.py`` installs it as
 
 One module per verb group; ``convert`` holds the message <-> YAML functions,
 which need no DDS.
+
+Known differences from the real command line (compared side by side):
+
+* no daemon: each command waits for discovery itself (``graph.discover``), so
+  a list takes a second or two, and a name not found is reported after a few
+  seconds of waiting; ``param --timeout`` is at least 5 s for that reason;
+* YAML that does not parse: the error's text (``yaml.parser.ParserError: ...``)
+  without the real one's Python traceback; same exit status 1;
+* ``pub``/``service call`` check the YAML against the type before they wait
+  for a reader, so bad input fails at once (the real one waits first);
+  values are checked per field (an int8 of 300, a bool given as text, a
+  ``byte`` of 7 become errors naming the field);
+* ``interface show`` drops the comments of nested types entirely (the real
+  one leaves a bare ``#`` on some lines);
+* ``pub`` waits silently up to 2 s for its readers before it prints
+  ``Waiting for at least 1 matching subscription(s)...``.
 """
