@@ -19,8 +19,8 @@ Known differences from the real command line (compared side by side):
   without the real one's Python traceback; same exit status 1;
 * ``pub``/``service call`` check the YAML against the type before they wait
   for a reader, so bad input fails at once (the real one waits first);
-  values are checked per field (an int8 of 300, a bool given as text, a
-  ``byte`` of 7 become errors naming the field);
+  values are checked per field (an int8 of 300 or a bool given as text is an
+  error naming the field; a ``byte`` given as 7 is that byte, not 7 zeros);
 * ``interface show`` drops the comments of nested types entirely (the real
   one leaves a bare ``#`` on some lines);
 * ``pub`` waits silently up to 2 s for its readers before it prints
