@@ -41,18 +41,30 @@ def test_bootstrap_installs_our_ros2_only_for_the_wheels(tmp_path, monkeypatch):
     assert not launcher.exists()
 
 
-def test_the_venv_of_this_workspace_has_it():
-    """make (wheels, as on this machine) put it on PATH after `source env.sh`."""
-    if os.environ.get("ROS_DISTRO") == "jazzy" and not os.environ.get("AMENT_PREFIX_PATH", "") \
-            .startswith(str(ROOT)):
-        pytest.skip("stock install: ros2 is the install's own")
-    assert shutil.which("ros2") == str(ROOT / ".venv" / "bin" / "ros2")
+OURS = ROOT / ".venv" / "bin" / "ros2"
+
+
+def test_ros2_on_path_is_ours_only_on_the_wheels():
+    """After `source env.sh`: ours with the wheels, the install's own on a stock install."""
+    spec = importlib.util.spec_from_file_location("bootstrap", ROOT / "tools" / "bootstrap.py")
+    b = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(b)
+    found = shutil.which("ros2")
+    if b.stock_mode():
+        assert found is not None and Path(found) != OURS
+    else:
+        assert found == str(OURS)
+
+
+ours_only = pytest.mark.skipif(shutil.which("ros2") != str(OURS),
+                               reason="the stock install's own ros2 is in use")
 
 
 def ros2(*args: str, timeout: float = 30) -> subprocess.CompletedProcess:
     return subprocess.run(["ros2", *args], capture_output=True, text=True, timeout=timeout)
 
 
+@ours_only
 def test_help_lists_the_verbs():
     out = ros2("--help")
     assert out.returncode == 0
@@ -68,6 +80,7 @@ def test_help_lists_the_verbs():
     assert ros2("topic").stdout == topic.stdout  # a group without a verb prints its help
 
 
+@ours_only
 @pytest.mark.parametrize("verb", ["launch", "bag", "action", "lifecycle", "doctor", "component"])
 def test_an_unsupported_verb_says_what_exists(verb):
     out = ros2(verb, "whatever")
@@ -77,6 +90,7 @@ def test_an_unsupported_verb_says_what_exists(verb):
     assert "comes with a stock ROS 2 Jazzy install" in out.stderr
 
 
+@ours_only
 def test_pkg_verbs():
     listed = ros2("pkg", "list").stdout.splitlines()
     assert {"hover_msgs", "quad_sim", "fuzzy_hover_control", "std_msgs"} <= set(listed)
@@ -89,6 +103,7 @@ def test_pkg_verbs():
         assert (out.returncode, out.stderr) == (1, "Package not found\n")
 
 
+@ours_only
 def test_run_errors():
     out = ros2("run", "nope", "sim_node")
     assert (out.returncode, out.stderr) == (1, "Package 'nope' not found\n")
@@ -97,11 +112,15 @@ def test_run_errors():
 
 
 def test_run_passes_the_arguments_and_the_exit_status():
-    out = ros2("run", "fuzzy_hover_control", "hover_bringup", "--scenario", "no_such_scenario")
-    assert out.returncode != 0
-    assert "no_such_scenario" in out.stdout + out.stderr
+    """The sim refuses a rate outside its range: its own message and exit status come through."""
+    out = ros2("run", "quad_sim", "sim_node", "--ros-args", "-p", "rate_hz:=1.0")
+    direct = subprocess.run(["sim_node", "--ros-args", "-p", "rate_hz:=1.0"], capture_output=True,
+                            text=True, timeout=30)
+    assert out.returncode == direct.returncode != 0
+    assert "rate_hz" in out.stdout + out.stderr
 
 
+@ours_only
 def test_interface_show_expands_nested_types():
     out = ros2("interface", "show", "geometry_msgs/msg/PoseStamped")
     assert out.returncode == 0
@@ -114,6 +133,7 @@ def test_interface_show_expands_nested_types():
     assert srv == definition.rstrip("\n") + "\n"
 
 
+@ours_only
 @pytest.mark.parametrize("name, message", [
     ("hover_msgs/msg/Nope", "Could not find the interface "
      f"'{ROOT / 'install' / 'hover_msgs' / 'share' / 'hover_msgs' / 'msg' / 'Nope.idl'}'"),
@@ -125,6 +145,7 @@ def test_interface_show_unknown(name, message):
     assert (out.returncode, out.stdout, out.stderr) == (1, "", message + "\n")
 
 
+@ours_only
 def test_interface_list():
     out = ros2("interface", "list", "-s").stdout.splitlines()
     assert out[0] == "Services:"

@@ -9,6 +9,7 @@ command's output), never fixed sleeps.
 from __future__ import annotations
 
 import re
+import shutil
 import signal
 import subprocess
 import time
@@ -19,8 +20,10 @@ import yaml
 
 from quad_sim.ros.domains import domain_env, reserve_domain
 
-pytestmark = [pytest.mark.dds, pytest.mark.slow]
 ROOT = Path(__file__).resolve().parent.parent
+pytestmark = [pytest.mark.dds, pytest.mark.slow,
+              pytest.mark.skipif(shutil.which("ros2") != str(ROOT / ".venv" / "bin" / "ros2"),
+                                 reason="the stock install's own ros2 is in use")]
 HOVER = ROOT / "config" / "hover.yaml"
 NODES = (("quad_sim", "sim_node"), ("fuzzy_hover_control", "controller_node"),
          ("quad_sim", "disturbance_node"))
@@ -91,7 +94,8 @@ def graph(tmp_path_factory):
 def test_topic_list_type_info(graph):
     listed_out, out, info, verbose_out = graph.many(
         ("topic", "list", "-t", "--spin-time", "4"), ("topic", "type", "/pose"),
-        ("topic", "info", "/altitude"), ("topic", "info", "-v", "/altitude"))
+        ("topic", "info", "/altitude", "--spin-time", "3"),
+        ("topic", "info", "-v", "/altitude", "--spin-time", "3"))
     listed = listed_out.stdout.splitlines()
     for line in ("/altitude [hover_msgs/msg/Altitude]", "/altitude_setpoint [std_msgs/msg/Float64]",
                  "/pose [geometry_msgs/msg/PoseStamped]", "/odom [nav_msgs/msg/Odometry]",
