@@ -426,6 +426,11 @@ def write_csv(trace: Trace, path: Path) -> None:
                         f"{row[4]:.3f}", int(row[5])])
 
 
+def _unreadable(exc: OSError) -> str:
+    """A file that is missing or unreadable: its name and the reason."""
+    return f"cannot read {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+
+
 class _BadStart(Exception):
     """A check before anything starts failed: one line for stderr, and the exit status."""
 
@@ -448,7 +453,7 @@ def _read_inputs(args: argparse.Namespace, config: Path,
         quad = vehicle_params(params_file)
         gains = controller_gains(params_file, args.controller_params)
     except OSError as exc:
-        raise _BadStart(f"[hover_bringup] error: cannot read {exc.filename}: {exc.strerror}") from None
+        raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
     except (ValueError, yaml.YAMLError) as exc:
         raise _BadStart(f"[hover_bringup] error: {str(exc).strip()}".splitlines()[0]) from None
     if args.controller_params:
@@ -465,8 +470,7 @@ def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> 
         try:
             node_config(paths, node)
         except OSError as exc:
-            raise _BadStart(f"[hover_bringup] error: cannot read {exc.filename}: "
-                            f"{exc.strerror}") from None
+            raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
         except (ValueError, yaml.YAMLError) as exc:
             raise _BadStart(f"[{node}] configuration error: {str(exc).strip()}".splitlines()[0]) \
                 from None
