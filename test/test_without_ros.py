@@ -49,7 +49,7 @@ def test_hover_bringup_headless_without_ros(tmp_path):
 def test_hover_tune_without_ros(tmp_path):
     preset = tmp_path / "tiny.yaml"
     out = _run("hover_tune", "--scenario", "step_1m", "--duration", "2", "--generations", "1",
-               "--popsize", "1", "--out", str(preset))
+               "--popsize", "1", "--out", str(preset), "--workers", "1")
     assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     assert "fuzzy_pd:" in preset.read_text()
 

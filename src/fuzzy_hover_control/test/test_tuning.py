@@ -92,7 +92,7 @@ def test_robustness_term_adds_a_penalty():
 def _tiny(tmp_path, *extra):
     out = tmp_path / "tiny.yaml"
     argv = ["--scenario", "step_1m", "--duration", "2.0", "--popsize", "1", "--generations", "2",
-            "--seed", "7", "--out", str(out), *extra]
+            "--seed", "7", "--out", str(out), "--workers", "1", *extra]
     return out, argv
 
 
@@ -123,7 +123,7 @@ def test_resume_equals_uninterrupted(tmp_path):
 def test_tiny_polish_is_deterministic_and_keeps_the_bounds(tmp_path):
     out = tmp_path / "polished.yaml"
     argv = ["--polish", "--start-from", str(TUNED), "--scenario", "step_1m",
-            "--duration", "2.0", "--polish-iterations", "2", "--out", str(out)]
+            "--duration", "2.0", "--polish-iterations", "2", "--out", str(out), "--workers", "1"]
     assert tune.main(argv) == 0
     first = out.read_text()
     assert tune.main(argv) == 0

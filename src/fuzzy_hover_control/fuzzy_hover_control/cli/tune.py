@@ -13,12 +13,19 @@ deviation > 0.5 m; one line per iteration; Ctrl-C keeps the best so far).
 
 ``--robustness`` runs the Monte-Carlo sweep (mission/robustness.py) instead.
 
+Where the batches fly (mission/parallel.py): ``--workers N`` local Dask
+worker processes (default: the machine's cores; ``--workers 1`` flies them
+here, without Dask), or ``--scheduler ADDRESS`` an existing dask.distributed
+cluster (README, "Tuning on a cluster"). The same seed gives the same
+files whatever the workers.
+
 Examples::
 
     hover_tune --scenario hover_8m_gust --scenario step_1m --out config/fuzzy_pd_tuned.yaml
     hover_tune --resume --out config/fuzzy_pd_tuned.yaml          # after Ctrl-C
     hover_tune --polish --start-from config/fuzzy_pd_tuned.yaml --out runs/polished.yaml
     hover_tune --robustness --draws 1000 --seed 1
+    hover_tune --robustness --draws 100000 --scheduler tcp://10.0.0.5:8786
 """
 
 from __future__ import annotations
@@ -31,7 +38,7 @@ import time
 from pathlib import Path
 from typing import Optional
 
-from fuzzy_hover_control.mission import tuning
+from fuzzy_hover_control.mission import parallel, tuning
 from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.mission.headless import fly
 from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
@@ -96,6 +103,13 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
     rob.add_argument("--tuned", type=Path, help="tuned YAML to sweep (default: --out)")
     rob.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    par = ap.add_argument_group("where the batches fly")
+    par.add_argument("--workers", type=int, metavar="N",
+                     help="local Dask worker processes (default: the machine's cores, "
+                          f"{parallel.default_workers()} here; 1 = this process, no Dask)")
+    par.add_argument("--scheduler", metavar="ADDRESS",
+                     help="an existing dask.distributed scheduler, e.g. tcp://host:8786 "
+                          "(instead of local workers)")
     ap.add_argument("--compare", action="store_true",
                     help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
                          "print the table and write docs/tuning_<scenario>.png")
@@ -104,6 +118,10 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
             or args.polish_robust_draws < 0:
         ap.error("--popsize must be >= 1, --generations, --robust-draws and "
                  "--polish-robust-draws >= 0")
+    if args.workers is not None and args.workers < 1:
+        ap.error(f"--workers must be >= 1, got {args.workers}")
+    if args.workers is not None and args.scheduler is not None:
+        ap.error("--workers and --scheduler exclude each other (the scheduler's workers fly)")
     if args.polish and args.start_from is None:
         ap.error("--polish needs --start-from")
     if args.polish_iterations < 0 or not args.polish_step > 0:
@@ -173,18 +191,19 @@ def describe(base) -> str:
             f"{'on' if base.authority_scheduling else 'off'}")
 
 
-def run_polish(args, scenarios, names, quad, argv, base) -> int:
+def run_polish(args, scenarios, names, quad, argv, base, executor=None) -> int:
     """--polish: local refinement of --start-from, written to --out."""
     x0 = tuning.vector_from_params(load_preset(args.start_from))
     settings = tuning.PolishSettings(step=args.polish_step, iterations=args.polish_iterations)
     say(f"polishing {args.start_from} on {', '.join(names)}: compass search, step "
         f"{settings.step:g} of each bound, at most {settings.iterations} iterations; "
-        f"{describe(base)}")
+        f"{describe(base)}; {executor.describe() if executor else '1 worker'}")
     state: dict = {}
     interrupted = False
     t0 = time.perf_counter()
     try:
         tuning.polish(x0, scenarios, settings, quad, log=say, state=state, base=base,
+                      executor=executor,
                       weights=tuning.PolishWeights(overshoot_pct=args.polish_overshoot,
                                                    robust_draws=args.polish_robust_draws))
     except KeyboardInterrupt:
@@ -193,13 +212,42 @@ def run_polish(args, scenarios, names, quad, argv, base) -> int:
     if "x" not in state:
         return EXIT_INTERRUPTED
     params = tuning.params_from_vector(state["x"], base)
-    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
-                                                            else sys.argv[1:]))
+    cmd = producing_command(argv)
     how = (f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
            f"iteration {state['iteration']}/{settings.iterations}, {state['nfev']} sets flown"
            f"{', interrupted' if interrupted else ''})")
     return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
                          "(headless loop, QuadSim at 2 ms); see", cmd, how, t0, interrupted)
+
+
+def producing_command(argv: Optional[list[str]]) -> str:
+    """The command line for the YAML header, without --resume, --workers and
+    --scheduler: where it ran changes nothing in the result."""
+    args = list(argv if argv is not None else sys.argv[1:])
+    out, skip = [], False
+    for a in args:
+        if skip:
+            skip = False
+            continue
+        if a in ("--workers", "--scheduler"):
+            skip = True
+            continue
+        if a == "--resume" or a.startswith(("--workers=", "--scheduler=")):
+            continue
+        out.append(a)
+    return "hover_tune " + " ".join(shlex.quote(a) for a in out)
+
+
+def _progress(done: int, total: int) -> None:
+    """The progress line: finished tasks of the batch in flight (a terminal only)."""
+    if sys.stderr.isatty():
+        end = "\n" if done == total else ""
+        print(f"\r[hover_tune]   tasks {done}/{total}", end=end, file=sys.stderr, flush=True)
+
+
+def open_executor(args) -> parallel.Executor:
+    """The executor of --workers / --scheduler (ValueError, RuntimeError: one line)."""
+    return parallel.make_executor(args.workers, args.scheduler, progress=_progress)
 
 
 def _interrupt(signum, frame) -> None:
@@ -224,20 +272,45 @@ def main(argv: Optional[list[str]] = None) -> int:
         scenarios = [sc.with_duration(args.duration) for sc in scenarios]
     if args.compare:
         return compare(scenarios, args.tuned or args.out, quad, Path("docs"))
-    if args.robustness:
-        from fuzzy_hover_control.mission import robustness
-        tuned = args.tuned or args.out
-        print(robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned,
-                                quad=quad, markdown=args.markdown, log=say))
-        return 0
-
+    base = None
+    if not args.robustness:
+        try:
+            base = base_structure(args)
+        except (OSError, ValueError) as exc:
+            print(f"[hover_tune] error: {exc}", file=sys.stderr)
+            return 2
     try:
-        base = base_structure(args)
-    except (OSError, ValueError) as exc:
+        executor = open_executor(args)
+    except (ValueError, RuntimeError) as exc:
         print(f"[hover_tune] error: {exc}", file=sys.stderr)
         return 2
-    if args.polish:
-        return run_polish(args, scenarios, names, quad, argv, base)
+    try:
+        if args.robustness:
+            return run_robustness(args, quad, executor)
+        if args.polish:
+            return run_polish(args, scenarios, names, quad, argv, base, executor)
+        return run_tuning(args, scenarios, names, quad, argv, base, executor)
+    finally:
+        executor.close()     # stops the local cluster we started (also after Ctrl-C)
+
+
+def run_robustness(args, quad, executor) -> int:
+    """--robustness: the Monte-Carlo table on stdout."""
+    from fuzzy_hover_control.mission import robustness
+    tuned = args.tuned or args.out
+    say(f"Monte-Carlo sweep of {args.draws} draws on {executor.describe()}")
+    try:
+        table = robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned, quad=quad,
+                                  markdown=args.markdown, log=say, executor=executor)
+    except KeyboardInterrupt:
+        say("interrupted: no table (the sweep had not finished)")
+        return EXIT_INTERRUPTED
+    print(table)
+    return 0
+
+
+def run_tuning(args, scenarios, names, quad, argv, base, executor) -> int:
+    """Differential evolution, written to --out (checkpoint after every generation)."""
 
     checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
     x0 = None
@@ -247,10 +320,10 @@ def main(argv: Optional[list[str]] = None) -> int:
                                    generations=args.generations, x0=x0)
     weights = tuning.CostWeights(robust_draws=args.robust_draws)
     tuner = tuning.Tuner(scenarios, settings, quad, weights=weights, checkpoint=checkpoint,
-                         log=say, base=base)
+                         log=say, base=base, executor=executor)
     say(f"tuning on {', '.join(names)}: population {tuner.population_size}, "
         f"{settings.generations} generations, seed {settings.seed}; {describe(base)}; "
-        f"checkpoint {checkpoint}")
+        f"checkpoint {checkpoint}; {executor.describe()}")
     interrupted = False
     t0 = time.perf_counter()
     try:
@@ -259,13 +332,12 @@ def main(argv: Optional[list[str]] = None) -> int:
         interrupted = True
         say(f"interrupted at generation {tuner.generation}: keeping the best so far")
     params = tuner.best_params
-    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
-                                                            else sys.argv[1:]))
+    cmd = producing_command(argv)
     how = (f"  (cost {tuner.best_cost:.4f} after generation {tuner.generation}/"
            f"{settings.generations}{', interrupted' if interrupted else ''})")
     return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
                          "(headless loop, QuadSim at 2 ms) by differential evolution; see",
-                         cmd.replace(" --resume", ""), how, t0, interrupted)
+                         cmd, how, t0, interrupted)
 
 
 def _write_preset(args, params, scenarios, quad, what: str, cmd: str, how: str, t0: float,

@@ -99,11 +99,16 @@ class _VehicleTrace:
 
 def simulate(scenario: Scenario, controller: BatchController, quad: Optional[QuadParams] = None,
              perturb: Optional[Perturbations] = None, *, dt_s: float = 0.002,
-             seed: int = 0) -> BatchTrace:
+             seed: int = 0, noise_stream: Optional[np.ndarray] = None) -> BatchTrace:
     """Fly ``scenario`` with ``controller.n`` vehicles (see the module doc).
 
     ``quad`` is the nominal vehicle (default: the paper's); ``perturb`` the
-    per-vehicle departures; ``seed`` seeds the altitude noise.
+    per-vehicle departures; ``seed`` seeds the altitude noise. By default
+    vehicle i takes the i-th of ``n`` normal samples per step; with
+    ``noise_stream`` (an index per vehicle) it takes sample
+    ``noise_stream[i]`` of ``max(noise_stream) + 1``, so vehicles with the
+    same index share one noise sequence whatever else is in the batch (a
+    batch split into tasks flies the same noise as the whole).
     """
     quad = quad if quad is not None else QuadParams()
     n_veh = controller.n
@@ -121,6 +126,8 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
     if np.any(delay < 0):
         raise ValueError("delay_steps must be >= 0")
     rng = np.random.default_rng(seed)
+    streams = n_veh if noise_stream is None else int(np.max(noise_stream)) + 1
+    pick = slice(None) if noise_stream is None else np.asarray(noise_stream, dtype=int)
 
     plant = BatchQuadSim(quad, n_veh, mass, thrust)
     plant.reset(scenario.initial_position_m)
@@ -146,7 +153,7 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
         ts[k] = t
         alt[k] = z
         # The sensor: noise on the sample, then the delay line.
-        zm = z + noise * rng.standard_normal(n_veh) if np.any(noise > 0.0) else z
+        zm = z + noise * rng.standard_normal(streams)[pick] if np.any(noise > 0.0) else z
         h_t[k % hist] = t
         h_z[k % hist] = zm
         j = np.maximum(k - delay, 0) % hist

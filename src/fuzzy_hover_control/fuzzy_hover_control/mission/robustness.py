@@ -55,11 +55,13 @@ from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 from fuzzy_hover_control.flight.batch_controllers import batch_controller
 from fuzzy_hover_control.mission.params_file import load_preset
+from fuzzy_hover_control.mission.parallel import Executor
 from fuzzy_hover_control.mission.fleet import Perturbations, metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission.scenario import GustSpec, Scenario
 
-__all__ = ["RANGES", "draw", "sweep", "summarize", "default_scenario", "controllers",
+__all__ = ["RANGES", "draw", "sweep", "sweep_tasks", "fly_task", "join", "summarize",
+           "default_scenario", "controllers",
            "report", "OSCILLATION_SWITCHES", "criterion", "feasible", "draw_stats"]
 
 #: (low, high) of each perturbation (see the module doc).
@@ -127,37 +129,55 @@ def criterion(res: Mapping[str, np.ndarray]) -> np.ndarray:
     return (res["overshoot_pct"] <= CRITERION_OVERSHOOT_PCT) & ~res["oscillating"]
 
 
-def sweep(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario] = None,
-          quad: Optional[QuadParams] = None, *, feedforward: str = "nominal", seed: int = 0,
-          chunk: int = CHUNK) -> dict[str, np.ndarray]:
-    """Fly every draw with controller ``kind``/``params``; per-draw arrays."""
+def sweep_tasks(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario] = None,
+                quad: Optional[QuadParams] = None, *, feedforward: str = "nominal", seed: int = 0,
+                chunk: int = CHUNK) -> list[tuple]:
+    """The tasks of :func:`sweep`: one per ``chunk`` draws (a batch with its own
+    noise seed ``seed + first draw``), whatever runs them."""
     scenario = scenario or default_scenario()
     quad = quad if quad is not None else QuadParams()
     n = len(perturb.values("mass_scale"))
-    out: dict[str, np.ndarray] = {k: np.empty(n) for k in ("settling_s", "overshoot_pct", "gust_m",
-                                                             "final_error_m", "switches_late")}
-    wall = 0.0
-    for a in range(0, n, chunk):
-        idx = slice(a, min(n, a + chunk))
-        p = perturb.take(idx)
-        hover = None
-        if feedforward == "true":   # the controller knows the vehicle's mass and b
-            hover = hover_rotor_speed_rad_s(quad) * np.sqrt(p.values("mass_scale")
-                                                            / p.values("thrust_scale"))
-        ctl = batch_controller(kind, len(p.values("mass_scale")), params, quad, hover)
-        tr = simulate(scenario, ctl, quad, p, seed=seed + a)
-        wall += tr.wall_time_s
-        ms = metrics_of(tr, scenario, p)
-        late = saturation_switches(tr.saturated, tr.t_s, after_s=0.75 * scenario.duration_s)
-        sl = np.arange(n)[idx]
-        out["settling_s"][sl] = [m.step.settling_time_s for m in ms]
-        out["overshoot_pct"][sl] = [m.step.overshoot_pct for m in ms]
-        out["gust_m"][sl] = [m.gust.peak_deviation_m if m.gust else math.nan for m in ms]
-        out["final_error_m"][sl] = [m.step.steady_state_error_m for m in ms]
-        out["switches_late"][sl] = late
+    return [(kind, params, perturb.take(slice(a, min(n, a + chunk))), scenario, quad,
+             feedforward, seed + a) for a in range(0, n, chunk)]
+
+
+def fly_task(task: tuple) -> dict[str, np.ndarray]:
+    """Fly one task of :func:`sweep_tasks`; its per-draw arrays and ``wall_s``."""
+    kind, params, p, scenario, quad, feedforward, seed = task
+    hover = None
+    if feedforward == "true":   # the controller knows the vehicle's mass and b
+        hover = hover_rotor_speed_rad_s(quad) * np.sqrt(p.values("mass_scale")
+                                                        / p.values("thrust_scale"))
+    ctl = batch_controller(kind, len(p.values("mass_scale")), params, quad, hover)
+    tr = simulate(scenario, ctl, quad, p, seed=seed)
+    ms = metrics_of(tr, scenario, p)
+    return {"settling_s": np.array([m.step.settling_time_s for m in ms]),
+            "overshoot_pct": np.array([m.step.overshoot_pct for m in ms]),
+            "gust_m": np.array([m.gust.peak_deviation_m if m.gust else math.nan for m in ms]),
+            "final_error_m": np.array([m.step.steady_state_error_m for m in ms]),
+            "switches_late": np.asarray(saturation_switches(
+                tr.saturated, tr.t_s, after_s=0.75 * scenario.duration_s), dtype=float),
+            "wall_s": np.array(tr.wall_time_s)}
+
+
+def join(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The per-draw arrays of a sweep from its tasks' (in order)."""
+    keys = ("settling_s", "overshoot_pct", "gust_m", "final_error_m", "switches_late")
+    out = {k: np.concatenate([p[k] for p in parts]).astype(float) for k in keys}
     out["oscillating"] = out["switches_late"] > OSCILLATION_SWITCHES
-    out["wall_s"] = np.array(wall)
+    out["wall_s"] = np.array(sum(float(p["wall_s"]) for p in parts))
     return out
+
+
+def sweep(kind: str, params, perturb: Perturbations, scenario: Optional[Scenario] = None,
+          quad: Optional[QuadParams] = None, *, feedforward: str = "nominal", seed: int = 0,
+          chunk: int = CHUNK, executor: Optional[Executor] = None) -> dict[str, np.ndarray]:
+    """Fly every draw with controller ``kind``/``params``; per-draw arrays.
+    Batches of ``chunk`` draws (the tasks, on ``executor`` if given)."""
+    tasks = sweep_tasks(kind, params, perturb, scenario, quad, feedforward=feedforward,
+                        seed=seed, chunk=chunk)
+    parts = [fly_task(t) for t in tasks] if executor is None else executor.map(fly_task, tasks)
+    return join(parts)
 
 
 def summarize(res: Mapping[str, np.ndarray]) -> dict[str, float]:
@@ -214,15 +234,25 @@ def _f(x: float, d: int = 3) -> str:
 
 def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
            quad: Optional[QuadParams] = None, markdown: bool = False,
-           feedforward: str = "nominal", log: Callable[[str], None] = print) -> str:
-    """Sweep every controller over the same draws; the distribution table."""
+           feedforward: str = "nominal", log: Callable[[str], None] = print,
+           executor: Optional[Executor] = None) -> str:
+    """Sweep every controller over the same draws; the distribution table.
+    The batches fly as tasks on ``executor`` (default: here, one by one)."""
     pert = draw(draws, seed, quad)
     header = ["controller", "settled", "settling med / p95 / worst [s]",
               "overshoot med / p95 / worst [%]", "gust med / p95 / worst [m]",
               "|final error| p95 [m]", "oscillating", "os <= 5 % and not oscillating"]
     rows, worst = [], []
-    for label, (kind, params) in controllers(tuned_path).items():
-        res = sweep(kind, params, pert, quad=quad, feedforward=feedforward, seed=seed)
+    # Every controller's batches as tasks of one map: the workers stay busy across controllers.
+    swept = controllers(tuned_path)
+    per = {label: sweep_tasks(kind, params, pert, quad=quad, feedforward=feedforward, seed=seed)
+           for label, (kind, params) in swept.items()}
+    tasks = [t for ts in per.values() for t in ts]
+    parts = [fly_task(t) for t in tasks] if executor is None else executor.map(fly_task, tasks)
+    a = 0
+    for label in swept:
+        res = join(parts[a:a + len(per[label])])
+        a += len(per[label])
         s = summarize(res)
         log(f"{label}: {draws} draws in {float(res['wall_s']):.1f} s")
         rows.append([label, f"{100 * s['settled_frac']:.1f} %",

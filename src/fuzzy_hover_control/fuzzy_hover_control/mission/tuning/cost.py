@@ -15,12 +15,13 @@ from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission import robustness
 from fuzzy_hover_control.mission.fleet import metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.mission.headless import evaluate
+from fuzzy_hover_control.mission.parallel import Executor, split
 from fuzzy_hover_control.mission.report import time_optimal_bound_s
 from fuzzy_hover_control.mission.scenario import Scenario
 from quad_sim.vehicle import QuadParams
 
 __all__ = ["CostWeights", "scenario_cost", "draw_penalty", "robust_penalty", "shape_groups",
-           "evaluate_candidates", "summary_line"]
+           "evaluate_candidates", "in_tasks", "summary_line"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,7 +99,10 @@ def robust_penalty(params: Sequence[FuzzyPDParams], scenario: Scenario, quad: Qu
     idx = np.tile(np.arange(k), n)                     # vehicle j = candidate j // k, draw j % k
     tiled = pert.take(idx)
     ctl = BatchFuzzyPD(n * k, [p for p in params for _ in range(k)], quad)
-    tr = simulate(scenario, ctl, quad, tiled, dt_s=dt_s, seed=weights.robust_seed)
+    # Draw d's noise is the same for every candidate (common random numbers), and
+    # so the same whichever candidates share the batch (a generation split into tasks).
+    tr = simulate(scenario, ctl, quad, tiled, dt_s=dt_s, seed=weights.robust_seed,
+                  noise_stream=idx)
     ms = metrics_of(tr, scenario, tiled)
     os_ = np.array([m.step.overshoot_pct for m in ms]).reshape(n, k)
     late = saturation_switches(tr.saturated, tr.t_s,
@@ -123,12 +127,35 @@ def shape_groups(params: Sequence[FuzzyPDParams]) -> list[list[int]]:
 
 def evaluate_candidates(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
                         quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
-                        dt_s: float = 0.002) -> tuple[np.ndarray, list[dict]]:
+                        dt_s: float = 0.002, executor: Optional[Executor] = None
+                        ) -> tuple[np.ndarray, list[dict]]:
     """Total cost of each parameter set, and per-scenario numbers; one batch
     per scenario with one vehicle per set (plus one batch for the robustness
-    term, if on)."""
+    term, if on). With an ``executor`` of several workers the sets are cut
+    into one task per worker (:func:`in_tasks`); the answer is the same."""
     quad = quad if quad is not None else QuadParams()
-    params = list(params)
+    return in_tasks(_evaluate_task, list(params), (scenarios, quad, weights, dt_s), executor)
+
+
+def in_tasks(fn, params: list, rest: tuple, executor: Optional[Executor]
+             ) -> tuple[np.ndarray, list[dict]]:
+    """``fn((params, *rest)) -> (costs, info)`` over ``params`` cut into one
+    contiguous task per worker of ``executor`` (none: one task here), joined
+    in order. Every vehicle's flight is independent of the others in its
+    batch (the noise too, see robust_penalty), so the cut changes no bit."""
+    if executor is None or executor.workers == 1 or len(params) <= 1:
+        tasks = [(params, *rest)]
+    else:
+        tasks = [(params[sl], *rest) for sl in split(len(params), executor.workers)]
+    results = [fn(t) for t in tasks] if executor is None else executor.map(fn, tasks)
+    costs = np.concatenate([np.asarray(c, dtype=float) for c, _ in results])
+    info = [d for _, part in results for d in part]
+    return costs, info
+
+
+def _evaluate_task(task: tuple) -> tuple[np.ndarray, list[dict]]:
+    """One task of :func:`evaluate_candidates`: (params, scenarios, quad, weights, dt_s)."""
+    params, scenarios, quad, weights, dt_s = task
     costs = np.zeros(len(params))
     info: list[dict] = [{} for _ in params]
     groups = shape_groups(params)

@@ -12,8 +12,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
-from fuzzy_hover_control.mission.tuning.cost import (CostWeights, evaluate_candidates, robust_penalty,
-                                                   shape_groups, summary_line)
+from fuzzy_hover_control.mission.parallel import Executor
+from fuzzy_hover_control.mission.tuning.cost import (CostWeights, evaluate_candidates, in_tasks,
+                                                   robust_penalty, shape_groups, summary_line)
 from fuzzy_hover_control.mission.tuning.space import BOUNDS, params_from_vector
 from fuzzy_hover_control.mission.scenario import Scenario
 from quad_sim.vehicle import QuadParams
@@ -52,10 +53,17 @@ class PolishWeights:
 
 def polish_costs(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
                  quad: Optional[QuadParams] = None, weights: PolishWeights = PolishWeights(),
-                 dt_s: float = 0.002) -> tuple[np.ndarray, list[dict]]:
-    """Polish cost (:class:`PolishWeights`) of each set; one batch per scenario."""
+                 dt_s: float = 0.002, executor: Optional[Executor] = None
+                 ) -> tuple[np.ndarray, list[dict]]:
+    """Polish cost (:class:`PolishWeights`) of each set; one batch per scenario
+    (per task with an ``executor``: :func:`.cost.in_tasks`, the same answer)."""
     quad = quad if quad is not None else QuadParams()
-    params = list(params)
+    return in_tasks(_polish_task, list(params), (scenarios, quad, weights, dt_s), executor)
+
+
+def _polish_task(task: tuple) -> tuple[np.ndarray, list[dict]]:
+    """One task of :func:`polish_costs`: (params, scenarios, quad, weights, dt_s)."""
+    params, scenarios, quad, weights, dt_s = task
     worst = np.full(len(params), -np.inf)
     mean = np.zeros(len(params))
     _, info = evaluate_candidates(params, scenarios, quad, CostWeights(), dt_s)
@@ -102,7 +110,7 @@ def polish(x0: ArrayLike, scenarios: Sequence[Scenario],
            settings: PolishSettings = PolishSettings(), quad: Optional[QuadParams] = None,
            weights: PolishWeights = PolishWeights(), dt_s: float = 0.002,
            log: Callable[[str], None] = print, state: Optional[dict] = None,
-           base: Optional[FuzzyPDParams] = None) -> dict:
+           base: Optional[FuzzyPDParams] = None, executor: Optional[Executor] = None) -> dict:
     """Local refinement from ``x0`` (a point of :data:`SPACE`). Returns (and
     keeps up to date in ``state``, so a KeyboardInterrupt leaves the best so
     far there) ``{"x", "cost", "info", "iteration", "nfev", "step"}``."""
@@ -111,7 +119,7 @@ def polish(x0: ArrayLike, scenarios: Sequence[Scenario],
     width = hi - lo
     state = state if state is not None else {}
     x = np.clip(np.asarray(x0, dtype=float), lo, hi)
-    c, info = polish_costs([params_from_vector(x, base)], scenarios, quad, weights, dt_s)
+    c, info = polish_costs([params_from_vector(x, base)], scenarios, quad, weights, dt_s, executor)
     state.update(x=x.copy(), cost=float(c[0]), info=info[0], iteration=0, nfev=1,
                  step=settings.step)
     log(f"polish start  cost {state['cost']:.4f}  {summary_line(info[0])}")
@@ -134,7 +142,7 @@ def polish(x0: ArrayLike, scenarios: Sequence[Scenario],
             if np.any(y != x):
                 cand.append(y)
         costs, infos = polish_costs([params_from_vector(y, base) for y in cand], scenarios,
-                                    quad, weights, dt_s)
+                                    quad, weights, dt_s, executor)
         best = int(np.argmin(costs))             # first of equal costs: deterministic
         moved = costs[best] < state["cost"]
         if moved:

@@ -12,6 +12,7 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
+from fuzzy_hover_control.mission.parallel import Executor
 from fuzzy_hover_control.mission.tuning.cost import CostWeights, evaluate_candidates, summary_line
 from fuzzy_hover_control.mission.tuning.evolution import DifferentialEvolution
 from fuzzy_hover_control.mission.tuning.space import BOUNDS, params_from_vector
@@ -45,7 +46,8 @@ class Tuner:
                  quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
                  checkpoint: Optional[Path] = None, dt_s: float = 0.002,
                  log: Callable[[str], None] = print,
-                 base: Optional[FuzzyPDParams] = None) -> None:
+                 base: Optional[FuzzyPDParams] = None,
+                 executor: Optional[Executor] = None) -> None:
         self.scenarios = list(scenarios)
         #: Everything but the sets (observer, feed-forward, rate filter): the
         #: structure every candidate flies with (params_from_vector's base).
@@ -55,6 +57,9 @@ class Tuner:
         self.weights = weights
         self.checkpoint = Path(checkpoint) if checkpoint is not None else None
         self.dt_s = dt_s
+        #: Where the generations fly (None: here, one task); not part of the
+        #: checkpoint: any executor gives the same answer.
+        self.executor = executor
         self.log = log
         self._info: dict = {}
         self.generation = 0
@@ -73,7 +78,7 @@ class Tuner:
         cols = np.atleast_2d(x)
         params = [params_from_vector(c, self.base) for c in cols]
         costs, info = evaluate_candidates(params, self.scenarios, self.quad, self.weights,
-                                          self.dt_s)
+                                          self.dt_s, self.executor)
         for c, j, d in zip(cols, costs, info):
             self._info[tuple(float(v) for v in c)] = (float(j), d)
         return costs
@@ -155,6 +160,6 @@ class Tuner:
 
     def _report(self, wall_s: float) -> None:
         line = (f"gen {self.generation:3d}/{self.settings.generations}  best cost "
-                f"{self.best_cost:8.4f}  {summary_line(self.best_info())}  [{wall_s:.1f} s]")
-        self.history.append(line)
-        self.log(line)
+                f"{self.best_cost:8.4f}  {summary_line(self.best_info())}")
+        self.history.append(line)      # no wall time: the checkpoint depends on the seed only
+        self.log(f"{line}  [{wall_s:.1f} s]")

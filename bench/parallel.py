@@ -1,0 +1,114 @@
+"""Issue 19, item 4: the Monte-Carlo sweep and a tuning generation on 1 and 2
+Dask workers (mission/parallel.py), the speed-up, the overhead per task and
+the throughput per worker.
+
+    bash tools/with_env.sh python bench/parallel.py [--draws 1000]   # -> bench/parallel.json
+
+The same work runs on each executor and its answer is checked to be identical
+(the sweep's markdown table, the generation's costs). Wall times exclude the
+local cluster's start, which is given apart.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import BENCH, log  # noqa: E402
+
+ROOT = BENCH.parent
+TUNED = ROOT / "config" / "fuzzy_pd_tuned.yaml"
+
+
+def _noop(x):
+    return x
+
+
+def _sweep(ex, draws: int) -> tuple[float, str]:
+    from fuzzy_hover_control.mission import robustness
+    t0 = time.perf_counter()
+    table = robustness.report(draws=draws, seed=1, tuned_path=TUNED, markdown=True,
+                              log=lambda s: None, executor=ex)
+    return time.perf_counter() - t0, table
+
+
+def _generation(ex, popsize: int, robust_draws: int) -> tuple[float, list, int]:
+    """Generation 0 of the default tuning (hover_8m_gust + step_1m, population
+    popsize x 12) with the robustness term: its wall time and costs."""
+    from fuzzy_hover_control.mission import tuning
+    from fuzzy_hover_control.mission.params_file import vehicle_params
+    from fuzzy_hover_control.mission.scenario import load_scenario
+    quad = vehicle_params(ROOT / "config" / "hover.yaml")
+    scenarios = [load_scenario(n, ROOT / "config" / "scenarios") for n in ("hover_8m_gust", "step_1m")]
+    tuner = tuning.Tuner(scenarios, tuning.TuneSettings(popsize=popsize, generations=1), quad,
+                         weights=tuning.CostWeights(robust_draws=robust_draws), log=lambda s: None,
+                         executor=ex)
+    t0 = time.perf_counter()
+    tuner.de.initialise()
+    return time.perf_counter() - t0, tuner.de.energies.tolist(), tuner.population_size
+
+
+def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
+        overhead_tasks: int = 200) -> dict:
+    from fuzzy_hover_control.mission import parallel
+    from fuzzy_hover_control.mission.robustness import CHUNK
+    out: dict = {"draws": draws, "popsize": popsize, "robust_draws": robust_draws,
+                 "load_avg_at_start": list(os.getloadavg()), "by_workers": {}}
+    for workers in (1, 2):
+        t0 = time.perf_counter()
+        ex = parallel.make_executor(workers)
+        start_s = time.perf_counter() - t0
+        try:
+            log(f"parallel: {workers} worker(s), sweep of {draws} draws")
+            sweep_s, table = _sweep(ex, draws)
+            log(f"parallel: {workers} worker(s), sweep {sweep_s:.1f} s; one tuning generation")
+            gen_s, costs, size = _generation(ex, popsize, robust_draws)
+            log(f"parallel: {workers} worker(s), generation {gen_s:.1f} s")
+            over = None
+            if workers > 1:
+                ex.map(_noop, list(range(20)))                 # warm
+                t1 = time.perf_counter()
+                ex.map(_noop, list(range(overhead_tasks)))
+                over = (time.perf_counter() - t1) / overhead_tasks
+        finally:
+            ex.close()
+        out["by_workers"][workers] = {"cluster_start_s": start_s, "sweep_s": sweep_s,
+                                      "generation_s": gen_s, "overhead_per_task_s": over,
+                                      "table": table, "costs": costs}
+    one, two = out["by_workers"][1], out["by_workers"][2]
+    controllers = 5
+    tasks = controllers * -(-draws // CHUNK)
+    vehicles = controllers * draws
+    out.update(
+        population=size, sweep_tasks=tasks, generation_tasks=2,
+        identical_sweep_table=one["table"] == two["table"],
+        identical_generation_costs=one["costs"] == two["costs"],
+        speedup_sweep=one["sweep_s"] / two["sweep_s"],
+        speedup_generation=one["generation_s"] / two["generation_s"],
+        sweep_task_s_1worker=one["sweep_s"] / tasks,
+        # vehicle-missions of 30 s per second of one worker, from the 2-worker run
+        throughput_per_worker_vehicles_per_s=vehicles / (2 * two["sweep_s"]),
+        throughput_1worker_vehicles_per_s=vehicles / one["sweep_s"])
+    for k in (1, 2):
+        del out["by_workers"][k]["table"], out["by_workers"][k]["costs"]
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--draws", type=int, default=1000)
+    args = ap.parse_args(argv)
+    res = run(args.draws)
+    (BENCH / "parallel.json").write_text(json.dumps(res, indent=1))
+    print(json.dumps(res, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
