@@ -78,10 +78,10 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
                 over = (time.perf_counter() - t1) / overhead_tasks
         finally:
             ex.close()
-        out["by_workers"][workers] = {"cluster_start_s": start_s, "sweep_s": sweep_s,
+        out["by_workers"][str(workers)] = {"cluster_start_s": start_s, "sweep_s": sweep_s,
                                       "generation_s": gen_s, "overhead_per_task_s": over,
                                       "table": table, "costs": costs}
-    one, two = out["by_workers"][1], out["by_workers"][2]
+    one, two = out["by_workers"]["1"], out["by_workers"]["2"]
     controllers = 5
     tasks = controllers * -(-draws // CHUNK)
     vehicles = controllers * draws
@@ -95,7 +95,7 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
         # vehicle-missions of 30 s per second of one worker, from the 2-worker run
         throughput_per_worker_vehicles_per_s=vehicles / (2 * two["sweep_s"]),
         throughput_1worker_vehicles_per_s=vehicles / one["sweep_s"])
-    for k in (1, 2):
+    for k in ("1", "2"):
         del out["by_workers"][k]["table"], out["by_workers"][k]["costs"]
     return out
 

@@ -43,7 +43,7 @@ def _step(results: dict, key: str, fn, *a, **kw) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
-    ap.add_argument("--only", nargs="*", help="sections to run (nodes cli headless lockstep fuzzy scale growth)")
+    ap.add_argument("--only", nargs="*", help="sections to run (nodes cli headless lockstep fuzzy scale growth parallel)")
     ap.add_argument("--md-only", action="store_true",
                     help="rebuild results.md from results.json (and soak.json) without running")
     ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
@@ -67,7 +67,8 @@ def main(argv=None) -> int:
         results["rerun_sections"] = {"sections": args.only, "date": results["date"],
                                      "machine": results["machine"]}
         results["date"], results["machine"] = old["date"], old["machine"]
-    want = set(args.only or ["nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth"])
+    want = set(args.only or ["nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth",
+                             "parallel"])
     t0 = time.monotonic()
     import ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
     if "nodes" in want:
@@ -89,6 +90,9 @@ def main(argv=None) -> int:
             batch = results.get("scale", {}).get("batch", {})
             return {"headless": rows, "plot": growth.plot(rows, batch, args.out / "cost_growth.png")}
         _step(results, "growth", grow)
+    if "parallel" in want:
+        import parallel
+        _step(results, "parallel", parallel.run, 200 if q else 1000)
     results["total_wall_s"] = round(time.monotonic() - t0, 1)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "results.json").write_text(json.dumps(results, indent=1, default=_json))
@@ -134,6 +138,29 @@ def _cli_rows(c: dict) -> list:
             ("", "sim with `ros2 topic hz /pose`", sim(h["sim"]), "", ""),
             ("", "hz: last average rate printed, CPU",
              f"{f(h['hz_last_rate'], 1)} Hz, {f(h['hz_cpu_pct'], 0)} %", "", "")]
+
+
+def parallel_rows(p: dict) -> list:
+    """Issue 19, item 4: the sweep and a tuning generation on 1 and 2 Dask workers."""
+    one, two = p["by_workers"]["1"], p["by_workers"]["2"]
+    per_worker = p["throughput_per_worker_vehicles_per_s"]
+    load = ", ".join(f"{x:.2f}" for x in p["load_avg_at_start"])
+    return [f"### Monte-Carlo and tuning on Dask workers (issue 19; load average at start {load})",
+            "", "| work | 1 worker [s] | 2 workers [s] | speed-up (target >= 1.7x) | same answer |",
+            "|---|---|---|---|---|",
+            f"| sweep, {p['draws']} draws x 5 controllers ({p['sweep_tasks']} tasks) | "
+            f"{one['sweep_s']:.1f} | {two['sweep_s']:.1f} | {p['speedup_sweep']:.2f}x "
+            f"{ok(p['speedup_sweep'] >= 1.7)} | {f(p['identical_sweep_table'])} |",
+            f"| tuning generation, {p['population']} candidates x (2 scenarios + "
+            f"{p['robust_draws']} draws) ({p['generation_tasks']} tasks) | {one['generation_s']:.1f} | "
+            f"{two['generation_s']:.1f} | {p['speedup_generation']:.2f}x "
+            f"{ok(p['speedup_generation'] >= 1.7)} | {f(p['identical_generation_costs'])} |",
+            "", f"Overhead per task (no-op tasks on 2 workers): {1e3 * two['overhead_per_task_s']:.1f} ms, "
+            f"against {p['sweep_task_s_1worker']:.1f} s of flying per sweep task. Local cluster start: "
+            f"{two['cluster_start_s']:.1f} s. Throughput per worker: {per_worker:.1f} vehicle-missions "
+            f"(30 s) per second, so N machines of c cores give about {per_worker:.1f} x N x c "
+            f"(10^5 draws of one controller on 8 machines of 2 cores: ~{1e5 / (per_worker * 16):.0f} s).",
+            ""]
 
 
 def markdown(r: dict) -> str:
@@ -257,6 +284,8 @@ def markdown(r: dict) -> str:
                 top = ", ".join(f"{k} {v} %" for k, v in prof[node]["top_self"][:5])
                 L.append(f"- **{node}** ({prof[node]['samples']} samples), self time: {top}")
         L.append("")
+    if "speedup_sweep" in r.get("parallel", {}):
+        L += parallel_rows(r["parallel"])
     if "headless" in r.get("growth", {}):
         L += ["### Cost growth", "", "![cost growth](cost_growth.png)", "",
               "| simulated [s] | headless wall [s] | real-time factor |", "|---|---|---|"]

@@ -3,6 +3,7 @@ same seed gives byte-identical files on one worker, two local workers and an
 existing cluster; a killed worker costs a retry; Ctrl-C stops the cluster we
 started and keeps the best so far (no ROS)."""
 
+import dataclasses
 import logging
 import os
 import signal
@@ -101,7 +102,7 @@ def test_polish_is_byte_identical_on_1_worker_and_a_scheduler(tmp_path, cluster)
 
 def test_robustness_table_is_identical_on_1_worker_and_a_scheduler(cluster, capsys):
     def table(*where):
-        assert tune.main(["--robustness", "--draws", "8", "--seed", "3", "--duration", "3",
+        assert tune.main(["--robustness", "--draws", "4", "--seed", "3",
                           "--markdown", "--tuned", str(TUNED), *where]) == 0
         out = capsys.readouterr().out
         return [ln for ln in out.splitlines() if not ln.startswith("[hover_tune]")]
@@ -132,6 +133,7 @@ def test_a_killed_worker_costs_a_retry_not_the_run(cluster):
     """Kill one worker process while the sweep's tasks fly: they are sent again
     (the nanny starts a new worker) and the answer is the serial one."""
     pert = robustness.draw(40, seed=5)
+    pert = dataclasses.replace(pert, gust_start_s=np.full(40, 1.5))   # within SHORT's 3 s
     sc = SHORT
     tasks = robustness.sweep_tasks("pd", {}, pert, sc, chunk=10)
     serial = robustness.join([robustness.fly_task(t) for t in tasks])
