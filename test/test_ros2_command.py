@@ -65,6 +65,7 @@ def ros2(*args: str, timeout: float = 30) -> subprocess.CompletedProcess:
 
 
 @ours_only
+@pytest.mark.ros  # runs the ros2 command, which imports rclpy
 def test_help_lists_the_verbs():
     out = ros2("--help")
     assert out.returncode == 0
@@ -111,6 +112,7 @@ def test_run_errors():
     assert (out.returncode, out.stderr) == (1, "No executable found\n")
 
 
+@pytest.mark.ros  # runs the ros2 command, which imports rclpy
 def test_run_passes_the_arguments_and_the_exit_status():
     """The sim refuses a rate outside its range: its own message and exit status come through."""
     out = ros2("run", "quad_sim", "sim_node", "--ros-args", "-p", "rate_hz:=1.0")
