@@ -73,7 +73,12 @@ def subscribe_input(node: Node, msg_type: Any, topic: str, callback: Callable[[A
         if seen.first_time(info):
             callback(msg)
 
-    latched = node.create_subscription(msg_type, topic, deliver, topics.LATCHED_QOS, raw=raw)
+    # A volatile publisher never matches the latched reader, by design (the plain one takes
+    # it): no "incompatible QoS" warning from that reader. The plain reader keeps rclpy's
+    # warning, so a publisher neither reader can take (best effort) is still reported.
+    quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _info: None)
+    latched = node.create_subscription(msg_type, topic, deliver, topics.LATCHED_QOS, raw=raw,
+                                       event_callbacks=quiet)
     plain = node.create_subscription(msg_type, topic, deliver, topics.PLAIN_QOS, raw=raw)
     return latched, plain
 
