@@ -404,6 +404,12 @@ def main(argv: Optional[list[str]] = None) -> int:
     except (OSError, ValueError, yaml.YAMLError) as exc:
         print(f"[hover_bringup] error: {exc}", file=sys.stderr)
         return 2
+    if args.record is not None and not args.headless:
+        from fuzzy_hover_control.recorder import mcap_missing
+        problem = mcap_missing()
+        if problem is not None:   # said before any node starts
+            print(f"[hover_bringup] error: {problem} (or fly without --record)", file=sys.stderr)
+            return 2
     kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
     out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     out_dir.mkdir(parents=True, exist_ok=True)

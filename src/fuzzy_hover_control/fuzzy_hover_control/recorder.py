@@ -10,6 +10,7 @@ the way rosbag2 does: the ``.msg`` file followed by each nested type.
 
 from __future__ import annotations
 
+import importlib.util
 import re
 import time
 from pathlib import Path
@@ -40,6 +41,22 @@ VEHICLE_TOPICS = (
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
                "int32", "uint32", "int64", "uint64", "string", "wstring"}
 _SEPARATOR = "=" * 80
+
+
+MCAP_INSTALL = "pip install mcap mcap-ros2-support"
+
+
+def mcap_missing() -> Optional[str]:
+    """None when recording can work; else one line saying what is missing and how to get it.
+
+    The mcap packages are on PyPI only (no apt package, no rosdep key), so a
+    stock install that followed ``rosdep install`` flies but cannot record.
+    """
+    missing = [name for name in ("mcap", "mcap_ros2") if importlib.util.find_spec(name) is None]
+    if not missing:
+        return None
+    return (f"recording to MCAP needs the Python packages mcap and mcap-ros2-support "
+            f"({' and '.join(missing)} not found; apt has neither): {MCAP_INSTALL}")
 
 
 def type_name(msg_type) -> str:
@@ -250,6 +267,10 @@ def main(args=None) -> None:
         i = argv.index("--ros-args")
         argv, ros_args = argv[:i], argv[i:]
     opts = ap.parse_args(argv)
+    problem = mcap_missing()
+    if problem is not None:
+        print(f"[hover_record] error: {problem}", file=sys.stderr, flush=True)
+        sys.exit(2)
     sys.exit(run_node(lambda: Recorder(opts.namespaces, opts.mcap, opts.clock, opts.until_s),
                       "hover_record",
                       [sys.argv[0], *ros_args]))
