@@ -50,6 +50,24 @@ EXIT_INTERRUPTED = 130
 # controller's and the sim's topics, so no sample of the mission is missed;
 # the sim then holds t = 0 until the controller answers its first sample.
 _NODES = ("disturbance_node", "controller_node", "sim_node")
+_PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
+
+
+def find_executable(name: str) -> Optional[str]:
+    """Where ``ros2 run PACKAGE name`` finds it (the ament index), else on PATH.
+
+    After ``source install/setup.bash`` on a stock install the executables are
+    in ``install/<pkg>/lib/<pkg>`` and not on PATH; env.sh puts them there too.
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        path = Path(get_package_prefix(_PACKAGE_OF[name])) / "lib" / _PACKAGE_OF[name] / name
+    except PackageNotFoundError:
+        path = None
+    if path is not None and os.access(path, os.X_OK):
+        return str(path)
+    return shutil.which(name)
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
@@ -236,16 +254,17 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
         if mcap is not None:
-            cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
+            cmd = [find_executable("hover_record") or "hover_record", str(mcap),
                    "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
             cmd += ["--clock"] if args.lockstep else []
             group.start("hover_record", cmd, env, echo=echo, may_finish=True)
             readers = 2
         for node in _NODES:
             for ns in namespaces:
-                exe = shutil.which(node)
+                exe = find_executable(node)
                 if exe is None:
-                    raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
+                    raise SystemExit(f"[hover_bringup] {node} is neither in the ament index nor "
+                                     "on PATH: source install/setup.bash (or env.sh) first")
                 cmd = [exe, "--ros-args", "--params-file", str(params_file)]
                 if node == "controller_node":
                     for extra in args.controller_params:
