@@ -1,0 +1,243 @@
+"""The README's stock ROS 2 Jazzy path, run against an emulated binary install.
+
+tools/stock_jazzy.py builds (once, cached outside the clone) what Ubuntu 24.04
+with /opt/ros/jazzy looks like to this workspace: a "system" CPython 3.12 that
+is not a venv, with noble's numpy 1.26.4, SciPy 1.11.4, matplotlib and colcon,
+a Debian-versioned system package, and the ROS prefix from the same pinned
+wheels with its message C extensions rebuilt against numpy 1.26. Then, in
+fresh clones of this repository's HEAD (commit first: uncommitted changes are
+not in the clone) and with only that environment:
+
+* the two commands: ``make build``, a selection of the tests, ``make run``
+  (three nodes and the recorder over DDS), and ``ros2`` on PATH being the
+  install's after ``source env.sh``;
+* the plain path: the system's ``colcon build --symlink-install``,
+  ``source install/setup.bash``, every node (by a lockstep flight) and tool
+  with the system's numpy, SciPy and matplotlib, and recording saying in one
+  line what is missing.
+
+``rosdep install`` needs the network's rosdistro index, so it is not run here;
+test/test_package_xml.py checks the keys it would install.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from quad_sim.ros.domains import reserve_domain
+
+ROOT = Path(__file__).resolve().parent.parent
+pytestmark = [pytest.mark.slow, pytest.mark.dds]
+
+
+def _load_builder():
+    spec = importlib.util.spec_from_file_location("stock_jazzy", ROOT / "tools" / "stock_jazzy.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+SJ = _load_builder()
+
+
+class Machine:
+    """Shell commands on the emulated machine, with progress shown while pytest captures."""
+
+    def __init__(self, request, emu: Path) -> None:
+        self._capman = request.config.pluginmanager.getplugin("capturemanager")
+        self.emu = emu
+        self.paths = SJ.paths(emu)
+        self.prefix = self.paths["prefix"].resolve()
+        self.domain, self._lock = reserve_domain()
+
+    def say(self, msg: str) -> None:
+        with self._capman.global_and_fixture_disabled():
+            print(f"\n[stock-jazzy] {msg}", flush=True)
+
+    def sh(self, script: str, cwd: Path, timeout_s: float, what: str,
+           check: bool = True) -> subprocess.CompletedProcess:
+        """``script`` in bash after ``source /opt/ros/jazzy/setup.bash`` (the emulated one)."""
+        env = SJ.clean_env(self.emu)
+        env["ROS_DOMAIN_ID"] = str(self.domain)
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        t0 = time.monotonic()
+        self.say(f"{what} ...")
+        out = subprocess.run(["bash", "-c", f'source "{self.paths["setup"]}" && {script}'],
+                             cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout_s)
+        self.say(f"{what}: exit {out.returncode} after {time.monotonic() - t0:.0f} s")
+        if check and out.returncode != 0:
+            pytest.fail(f"{what} failed ({out.returncode}):\n--- stdout\n{out.stdout[-6000:]}\n"
+                        f"--- stderr\n{out.stderr[-6000:]}")
+        return out
+
+    def clone(self, dest: Path) -> Path:
+        subprocess.run(["git", "clone", "--quiet", str(ROOT), str(dest)], check=True)
+        return dest
+
+    def close(self) -> None:
+        self._lock.close()
+
+
+@pytest.fixture(scope="module")
+def machine(request):
+    source = SJ.find_cpython312()
+    if source is None:
+        pytest.skip("no CPython 3.12 installation to copy (pyenv's, or FUZZY_HOVER_CPYTHON312=PREFIX): "
+                    "the emulated stock ROS 2 Jazzy cannot be built on this machine")
+    capman = request.config.pluginmanager.getplugin("capturemanager")
+    with capman.global_and_fixture_disabled():
+        emu = SJ.ensure_emulation(source)  # prints its progress; minutes the first time only
+    m = Machine(request, emu)
+    yield m
+    m.close()
+
+
+@pytest.fixture(scope="module")
+def made(machine, tmp_path_factory):
+    """A fresh clone built by `make build` on the emulated stock install."""
+    clone = machine.clone(tmp_path_factory.mktemp("stock") / "clone")
+    out = machine.sh("make build", clone, 900, "make build (stock mode)")
+    return clone, out.stdout + out.stderr
+
+
+@pytest.fixture(scope="module")
+def plain(machine, tmp_path_factory):
+    """A fresh clone built the plain way: the system's colcon, no venv."""
+    clone = machine.clone(tmp_path_factory.mktemp("plain") / "clone")
+    out = machine.sh("command -v colcon && colcon build --symlink-install", clone, 900,
+                     "plain path: colcon build --symlink-install")
+    assert Path(out.stdout.splitlines()[0]).parent == machine.paths["usr"] / "bin"
+    return clone
+
+
+def test_the_emulation_is_a_stock_install(machine, tmp_path):
+    """What the bootstrap meets: the system's numpy, no re-exec bootstrapper, a Debian version."""
+    code = ("import sys, numpy, scipy, matplotlib, rclpy, importlib.metadata as m; "
+            "print(sys.prefix == sys.base_prefix, numpy.__version__, scipy.__version__, "
+            "matplotlib.__version__, m.version('distro-info'), rclpy.__file__)")
+    out = machine.sh(f'python3 -c "{code}"; echo "CMAKE_PREFIX_PATH=${{CMAKE_PREFIX_PATH:-}}"',
+                     tmp_path, 60, "the emulated system Python")
+    first, cmake = out.stdout.splitlines()
+    not_venv, np_v, sp_v, mpl_v, distro_v, rclpy_file = first.split()
+    assert (not_venv, np_v, sp_v, mpl_v, distro_v) == ("True", "1.26.4", "1.11.4", "3.7.3", "1.7build1")
+    assert Path(rclpy_file).resolve().is_relative_to(machine.prefix)
+    assert cmake == "CMAKE_PREFIX_PATH="
+    assert not list((machine.prefix / "lib" / "python3.12" / "site-packages").glob("*bootstrapper*.pth"))
+
+
+def test_make_build_uses_the_stock_install_and_the_system_colcon(machine, made):
+    clone, log = made
+    assert f"stock ROS 2 Jazzy from {machine.prefix}" in log
+    assert "building the workspace with colcon (the system colcon)" in log
+    assert "3 packages finished" in log
+    assert "pip check" not in log
+    assert "include-system-site-packages = true" in (clone / ".venv" / "pyvenv.cfg").read_text()
+    code = "import rclpy, numpy, colcon_core; print(rclpy.__file__, numpy.__version__, colcon_core.__file__)"
+    out = machine.sh(f'bash tools/with_env.sh python -c "{code}"', clone, 60, "the venv's view")
+    rclpy_file, np_v, colcon_file = out.stdout.split()
+    assert Path(rclpy_file).resolve().is_relative_to(machine.prefix)  # ROS from the install
+    assert np_v.split(".")[0] == "2"  # the venv's pinned numpy beside the 1.26-built messages
+    assert Path(colcon_file).resolve().is_relative_to(machine.paths["usr"])  # the system's colcon
+
+
+def test_pip_check_would_have_failed_on_this_system(machine, made):
+    """The Debian-versioned package is seen by the venv: why make no longer runs pip check."""
+    clone, _ = made
+    out = machine.sh(".venv/bin/python -m pip check", clone, 120, "pip check in the venv", check=False)
+    assert out.returncode != 0
+    assert "distro-info" in out.stdout + out.stderr
+
+
+def test_workspace_interface_and_node_tests_pass_on_the_stock_install(machine, made):
+    clone, _ = made
+    selection = ["test/test_workspace.py", "test/test_interfaces_dds.py", "test/test_bootstrap.py",
+                 "test/test_package_xml.py",
+                 "src/quad_sim/test/test_sim_node_dds.py::test_pd_controller_over_dds_climbs_from_the_ground_to_2_m"]
+    out = machine.sh(f"bash tools/with_env.sh python -m pytest -q -p no:randomly {' '.join(selection)}",
+                     clone, 600, "tests in the stock clone")
+    summary = out.stdout.strip().splitlines()[-1]
+    assert " failed" not in summary and " error" not in summary, summary
+    passed = int(summary.split(" passed")[0].split()[-1])
+    assert passed >= 30, summary
+
+
+def test_make_run_flies_on_the_stock_install(machine, made):
+    clone, _ = made
+    machine.sh('make run RUN_ARGS="--scenario step_1m --lockstep --duration 3 --out runs/stock"',
+               clone, 600, "make run (stock mode, lockstep, 3 s)")
+    out_dir = clone / "runs" / "stock"
+    assert (out_dir / "step_1m.png").stat().st_size > 10_000
+    assert (out_dir / "run-fuzzy_pd.mcap").stat().st_size > 10_000
+    _assert_a_1m_step(out_dir / "altitude-fuzzy_pd.csv", 3.0)
+
+
+def test_ros2_after_source_env_sh_is_the_installs(machine, made):
+    """The workspace never shadows the install's ros2 command (its own is for the wheels only)."""
+    clone, _ = made
+    out = machine.sh("source env.sh && command -v ros2 && ros2 topic list", clone, 60, "ros2 on PATH")
+    where, said = out.stdout.splitlines()
+    assert Path(where).resolve() == machine.prefix / "bin" / "ros2"
+    assert said == f"{SJ.ROS2_STUB} topic list"
+
+
+def _assert_a_1m_step(trace: Path, duration_s: float) -> None:
+    with trace.open() as f:
+        rows = list(csv.DictReader(f))
+    t_s = [float(r["t_s"]) for r in rows]
+    z_m = [float(r["altitude_m"]) for r in rows]
+    assert t_s[-1] == pytest.approx(duration_s, abs=0.01)
+    assert len(rows) == round(duration_s * 500) + 1  # 500 Hz from t = 0, lockstep: none lost
+    assert z_m[0] == pytest.approx(0.0, abs=1e-6)
+    assert 0.85 < z_m[-1] < 1.05  # climbed most of the 1 m step, no large overshoot
+
+
+def _exe(clone: Path, package: str, name: str) -> str:
+    """What `ros2 run PACKAGE NAME` runs (the emulated ros2 is a stub)."""
+    return str(clone / "install" / package / "lib" / package / name)
+
+
+def test_plain_path_flies_every_node_with_the_system_numpy_scipy_matplotlib(machine, plain, tmp_path):
+    shebang = Path(_exe(plain, "quad_sim", "sim_node")).read_text().splitlines()[0]
+    assert Path(shebang[2:]).parent == machine.paths["usr"] / "bin"  # the system Python, no venv
+    out_dir = tmp_path / "run"
+    machine.sh(f"source install/setup.bash && "
+               f"{_exe(plain, 'fuzzy_hover_control', 'hover_bringup')} --scenario step_1m --lockstep "
+               f"--duration 3 --plot --out {out_dir}",
+               plain, 300, "plain path: hover_bringup (sim, controller, disturbance over DDS)")
+    assert (out_dir / "step_1m.png").stat().st_size > 10_000  # matplotlib 3.7 drew it
+    _assert_a_1m_step(out_dir / "altitude-fuzzy_pd.csv", 3.0)
+
+
+def test_plain_path_tools_run_and_recording_says_what_is_missing(machine, plain, tmp_path):
+    fhc = "fuzzy_hover_control"
+    out = machine.sh(f"source install/setup.bash && {_exe(plain, fhc, 'hover_results')} --help",
+                     plain, 120, "plain path: hover_results --help")
+    assert out.stdout.startswith("usage: hover_results")
+    hint = "pip install mcap mcap-ros2-support"
+    rec = machine.sh(f"source install/setup.bash && {_exe(plain, fhc, 'hover_record')} {tmp_path}/x.mcap",
+                     plain, 60, "plain path: hover_record without mcap", check=False)
+    assert rec.returncode == 2
+    assert rec.stderr.strip().count("\n") == 0 and rec.stderr.strip().endswith(hint), rec.stderr
+    assert not (tmp_path / "x.mcap").exists()
+    run = machine.sh(f"source install/setup.bash && {_exe(plain, fhc, 'hover_bringup')} --record "
+                     f"--scenario step_1m --duration 1 --out {tmp_path}/r",
+                     plain, 60, "plain path: hover_bringup --record without mcap", check=False)
+    assert run.returncode == 2
+    assert run.stderr.strip().count("\n") == 0 and hint in run.stderr, run.stderr
+    assert "[sim_node]" not in run.stdout + run.stderr  # said before any node started
+
+
+def test_plain_path_hover_tune_on_scipy_1_11(machine, plain, tmp_path):
+    out_yaml = tmp_path / "tiny.yaml"
+    machine.sh(f"source install/setup.bash && "
+               f"{_exe(plain, 'fuzzy_hover_control', 'hover_tune')} --scenario step_1m --duration 2.0 "
+               f"--popsize 1 --generations 2 --seed 7 --out {out_yaml}",
+               plain, 300, "plain path: hover_tune, a tiny run on SciPy 1.11")
+    assert "hover_tune" in out_yaml.read_text()
