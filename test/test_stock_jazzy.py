@@ -55,27 +55,45 @@ class Machine:
         self.emu = emu
         self.paths = SJ.paths(emu)
         self.prefix = self.paths["prefix"].resolve()
+        self.usr = self.paths["usr"].resolve()
         self.domain, self._lock = reserve_domain()
 
     def say(self, msg: str) -> None:
         with self._capman.global_and_fixture_disabled():
             print(f"\n[stock-jazzy] {msg}", flush=True)
 
-    def sh(self, script: str, cwd: Path, timeout_s: float, what: str,
-           check: bool = True) -> subprocess.CompletedProcess:
-        """``script`` in bash after ``source /opt/ros/jazzy/setup.bash`` (the emulated one)."""
+    def _env(self) -> dict[str, str]:
         env = SJ.clean_env(self.emu)
         env["ROS_DOMAIN_ID"] = str(self.domain)
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        return env
+
+    def _bash(self, script: str) -> list[str]:
+        return ["bash", "-c", f'source "{self.paths["setup"]}" && {script}']
+
+    def sh(self, script: str, cwd: Path, timeout_s: float, what: str,
+           check: bool = True) -> subprocess.CompletedProcess:
+        """``script`` in bash after ``source /opt/ros/jazzy/setup.bash`` (the emulated one)."""
         t0 = time.monotonic()
         self.say(f"{what} ...")
-        out = subprocess.run(["bash", "-c", f'source "{self.paths["setup"]}" && {script}'],
-                             cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout_s)
+        out = subprocess.run(self._bash(script), cwd=cwd, env=self._env(), capture_output=True,
+                             text=True, timeout=timeout_s)
         self.say(f"{what}: exit {out.returncode} after {time.monotonic() - t0:.0f} s")
         if check and out.returncode != 0:
-            pytest.fail(f"{what} failed ({out.returncode}):\n--- stdout\n{out.stdout[-6000:]}\n"
-                        f"--- stderr\n{out.stderr[-6000:]}")
+            self.fail(what, out.returncode, out.stdout, out.stderr)
         return out
+
+    def start(self, script: str, cwd: Path, what: str) -> "Background":
+        """``script`` like :meth:`sh`, in the background (the two builds share the two cores)."""
+        self.say(f"{what} (in the background) ...")
+        proc = subprocess.Popen(self._bash(script), cwd=cwd, env=self._env(), text=True,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        return Background(self, proc, what, time.monotonic())
+
+    @staticmethod
+    def fail(what: str, status: int, stdout: str, stderr: str) -> None:
+        pytest.fail(f"{what} failed ({status}):\n--- stdout\n{stdout[-6000:]}\n"
+                    f"--- stderr\n{stderr[-6000:]}")
 
     def clone(self, dest: Path) -> Path:
         subprocess.run(["git", "clone", "--quiet", str(ROOT), str(dest)], check=True)
@@ -83,6 +101,32 @@ class Machine:
 
     def close(self) -> None:
         self._lock.close()
+
+
+class Background:
+    def __init__(self, machine: Machine, proc: subprocess.Popen, what: str, t0: float) -> None:
+        self.machine, self.proc, self.what, self.t0 = machine, proc, what, t0
+        self.result: "tuple[str, str] | None" = None
+
+    def wait(self, timeout_s: float) -> tuple[str, str]:
+        if self.result is None:
+            try:
+                stdout, stderr = self.proc.communicate(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                stdout, stderr = self.proc.communicate()
+                self.machine.fail(f"{self.what} (timed out after {timeout_s} s)", -9, stdout, stderr)
+            self.machine.say(f"{self.what}: exit {self.proc.returncode} after "
+                             f"{time.monotonic() - self.t0:.0f} s")
+            if self.proc.returncode != 0:
+                self.machine.fail(self.what, self.proc.returncode, stdout, stderr)
+            self.result = (stdout, stderr)
+        return self.result
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.communicate()
 
 
 @pytest.fixture(scope="module")
@@ -100,7 +144,17 @@ def machine(request):
 
 
 @pytest.fixture(scope="module")
-def made(machine, tmp_path_factory):
+def plain_build(machine, tmp_path_factory):
+    """A fresh clone built the plain way (the system's colcon, no venv), started at once."""
+    clone = machine.clone(tmp_path_factory.mktemp("plain") / "clone")
+    job = machine.start("command -v colcon && colcon build --symlink-install", clone,
+                        "plain path: colcon build --symlink-install")
+    yield clone, job
+    job.stop()
+
+
+@pytest.fixture(scope="module")
+def made(machine, plain_build, tmp_path_factory):
     """A fresh clone built by `make build` on the emulated stock install."""
     clone = machine.clone(tmp_path_factory.mktemp("stock") / "clone")
     out = machine.sh("make build", clone, 900, "make build (stock mode)")
@@ -108,12 +162,10 @@ def made(machine, tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def plain(machine, tmp_path_factory):
-    """A fresh clone built the plain way: the system's colcon, no venv."""
-    clone = machine.clone(tmp_path_factory.mktemp("plain") / "clone")
-    out = machine.sh("command -v colcon && colcon build --symlink-install", clone, 900,
-                     "plain path: colcon build --symlink-install")
-    assert Path(out.stdout.splitlines()[0]).parent == machine.paths["usr"] / "bin"
+def plain(machine, plain_build):
+    clone, job = plain_build
+    stdout, _ = job.wait(900)
+    assert Path(stdout.splitlines()[0]).resolve().parent == machine.usr / "bin"  # the system's colcon
     return clone
 
 
@@ -144,7 +196,7 @@ def test_make_build_uses_the_stock_install_and_the_system_colcon(machine, made):
     rclpy_file, np_v, colcon_file = out.stdout.split()
     assert Path(rclpy_file).resolve().is_relative_to(machine.prefix)  # ROS from the install
     assert np_v.split(".")[0] == "2"  # the venv's pinned numpy beside the 1.26-built messages
-    assert Path(colcon_file).resolve().is_relative_to(machine.paths["usr"])  # the system's colcon
+    assert Path(colcon_file).resolve().is_relative_to(machine.usr)  # the system's colcon
 
 
 def test_pip_check_would_have_failed_on_this_system(machine, made):
@@ -205,7 +257,7 @@ def _exe(clone: Path, package: str, name: str) -> str:
 
 def test_plain_path_flies_every_node_with_the_system_numpy_scipy_matplotlib(machine, plain, tmp_path):
     shebang = Path(_exe(plain, "quad_sim", "sim_node")).read_text().splitlines()[0]
-    assert Path(shebang[2:]).parent == machine.paths["usr"] / "bin"  # the system Python, no venv
+    assert Path(shebang[2:]).resolve().parent == machine.usr / "bin"  # the system Python, no venv
     out_dir = tmp_path / "run"
     machine.sh(f"source install/setup.bash && "
                f"{_exe(plain, 'fuzzy_hover_control', 'hover_bringup')} --scenario step_1m --lockstep "
