@@ -25,7 +25,10 @@ def b():
     return module
 
 
-def _fake_stock_prefix(root: Path, python: str, packages=("rclpy", "ament_cmake", "rosidl_default_generators")):
+ROS_BASICS = ("rclpy", "ament_cmake", "rosidl_default_generators")
+
+
+def _fake_stock_prefix(root: Path, python: str, packages=ROS_BASICS):
     index = root / "share" / "ament_index" / "resource_index" / "packages"
     index.mkdir(parents=True)
     for pkg in packages:

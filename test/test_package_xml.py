@@ -63,7 +63,9 @@ def imports_of(paths: list[Path]) -> dict[str, list[str]]:
                 names = [node.module]
             else:
                 continue
-            where = f"{path.relative_to(ROOT)}:{node.lineno}" + (" (lazy)" if node.lineno in lazy_lines else "")
+            where = f"{path.relative_to(ROOT)}:{node.lineno}"
+            if node.lineno in lazy_lines:
+                where += " (lazy)"
             for name in names:
                 top = name.split(".")[0]
                 if top not in sys.stdlib_module_names and top != "__future__":

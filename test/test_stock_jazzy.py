@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import csv
 import importlib.util
-import os
 import subprocess
 import time
 from pathlib import Path
