@@ -2,13 +2,26 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
+import re
+from pathlib import Path
 
 import pytest
 
-from fuzzy_hover_control import bringup, recorder
-
+SETUP_PY = Path(__file__).resolve().parent.parent / "src" / "fuzzy_hover_control" / "setup.py"
 HINT = "pip install mcap mcap-ros2-support"
+
+
+def _entry_module(script: str):
+    """The module behind a console script, wherever the package keeps it."""
+    match = re.search(rf"'{script} = ([\w.]+):main'", SETUP_PY.read_text())
+    assert match, f"no console script {script} in {SETUP_PY}"
+    return importlib.import_module(match.group(1))
+
+
+bringup = _entry_module("hover_bringup")
+recorder = _entry_module("hover_record")
 
 
 @pytest.fixture
