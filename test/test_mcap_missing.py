@@ -4,24 +4,23 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
-import re
 from pathlib import Path
 
 import pytest
 
-SETUP_PY = Path(__file__).resolve().parent.parent / "src" / "fuzzy_hover_control" / "setup.py"
+PACKAGE = Path(__file__).resolve().parent.parent / "src" / "fuzzy_hover_control"
 HINT = "pip install mcap mcap-ros2-support"
 
 
-def _entry_module(script: str):
-    """The module behind a console script, wherever the package keeps it."""
-    match = re.search(rf"'{script} = ([\w.]+):main'", SETUP_PY.read_text())
-    assert match, f"no console script {script} in {SETUP_PY}"
-    return importlib.import_module(match.group(1))
+def _module_with(text: str):
+    """The package's module whose source holds ``text``, wherever the package keeps it."""
+    found = [p for p in sorted((PACKAGE / "fuzzy_hover_control").rglob("*.py")) if text in p.read_text()]
+    assert len(found) == 1, f"{text!r} in {found}"
+    return importlib.import_module(".".join(found[0].relative_to(PACKAGE).with_suffix("").parts))
 
 
-bringup = _entry_module("hover_bringup")
-recorder = _entry_module("hover_record")
+bringup = _module_with('prog="hover_bringup"')
+recorder = _module_with("def mcap_missing(")
 
 
 @pytest.fixture
