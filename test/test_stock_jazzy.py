@@ -22,8 +22,10 @@ test/test_package_xml.py checks the keys it would install.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib.util
+import os
 import subprocess
 import time
 from pathlib import Path
@@ -135,11 +137,12 @@ def machine(request):
         pytest.skip("no CPython 3.12 installation to copy (pyenv's, or FUZZY_HOVER_CPYTHON312=PREFIX): "
                     "the emulated stock ROS 2 Jazzy cannot be built on this machine")
     capman = request.config.pluginmanager.getplugin("capturemanager")
-    with capman.global_and_fixture_disabled():
-        emu = SJ.ensure_emulation(source)  # prints its progress; minutes the first time only
-    m = Machine(request, emu)
-    yield m
-    m.close()
+    with contextlib.ExitStack() as stack:
+        with capman.global_and_fixture_disabled():  # its progress shows; minutes the first time only
+            emu = stack.enter_context(SJ.emulation(source))
+        m = Machine(request, emu)
+        yield m
+        m.close()
 
 
 @pytest.fixture(scope="module")
@@ -292,3 +295,27 @@ def test_plain_path_hover_tune_on_scipy_1_11(machine, plain, tmp_path):
                f"--popsize 1 --generations 2 --seed 7 --out {out_yaml}",
                plain, 300, "plain path: hover_tune, a tiny run on SciPy 1.11")
     assert "hover_tune" in out_yaml.read_text()
+
+
+def test_prune_removes_only_unused_old_emulations(tmp_path):
+    """The cache keeps the current entry, one in use, and one used within a day."""
+    import fcntl
+
+    def entry(name: str, age_s: float) -> Path:
+        build = tmp_path / f"{name}.build-x"
+        (build / "usr").mkdir(parents=True)
+        link = tmp_path / name
+        link.symlink_to(build.name)
+        (tmp_path / f"{name}.lock").write_text("")
+        os.utime(link, (time.time() - age_s,) * 2, follow_symlinks=False)
+        return build
+
+    day = SJ.KEEP_UNUSED_S
+    current, old, in_use, recent = (entry(n, a) for n, a in (
+        ("stock-jazzy-current", 2 * day), ("stock-jazzy-old", 2 * day),
+        ("stock-jazzy-inuse", 2 * day), ("stock-jazzy-recent", day / 2)))
+    with open(tmp_path / "stock-jazzy-inuse.lock") as held:
+        fcntl.flock(held, fcntl.LOCK_SH)
+        SJ._prune(tmp_path, keep="stock-jazzy-current")
+    assert not old.exists() and not (tmp_path / "stock-jazzy-old").is_symlink()
+    assert current.exists() and in_use.exists() and recent.exists()

@@ -29,6 +29,7 @@ under a file lock, so concurrent runs neither race nor see half a build.
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import hashlib
 import importlib.util
@@ -43,7 +44,7 @@ import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Iterator, Optional
 
 ROOT = Path(__file__).resolve().parent.parent
 REQUIREMENTS = ROOT / "requirements.txt"
@@ -159,8 +160,17 @@ def inputs_hash(source: Path) -> str:
     return h.hexdigest()[:16]
 
 
-def ensure_emulation(source: Optional[Path] = None) -> Path:
-    """The path of a complete emulation for the current inputs, built if needed."""
+KEEP_UNUSED_S = 24 * 3600  # other emulations (older inputs) unused this long are removed
+
+
+@contextlib.contextmanager
+def emulation(source: Optional[Path] = None) -> Iterator[Path]:
+    """A complete emulation for the current inputs, built if needed, held while in use.
+
+    The build runs under an exclusive lock of its entry; the caller then holds
+    a shared one, so concurrent runs share one build and a prune never removes
+    an emulation in use.
+    """
     source = source or find_cpython312()
     if source is None:
         raise EmulationError("no CPython 3.12 installation to copy (pyenv's, or set "
@@ -171,31 +181,70 @@ def ensure_emulation(source: Optional[Path] = None) -> Path:
     root = cache_root()
     root.mkdir(parents=True, exist_ok=True)
     name = f"stock-jazzy-{inputs_hash(source)}"
-    final = root / name
     with open(root / f"{name}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if (final / "emulation.json").is_file():
-            _log(f"cached: {final}")
-            return final
-        work = Path(tempfile.mkdtemp(prefix=f"{name}.build-", dir=root))
-        t0 = time.monotonic()
-        _log(f"building {final} (a few minutes, once) in {work}")
-        try:
-            _build(source, work)
-            (work / "emulation.json").write_text(json.dumps({
-                "source_python": str(source), "ros_pins": ros_pins(),
-                "system_pins": system_pins(), "build_s": round(time.monotonic() - t0, 1),
-            }, indent=1) + "\n")
-            link = root / f".{name}.link-{os.getpid()}"
-            if link.is_symlink():
-                link.unlink()
-            link.symlink_to(work.name)
-            os.replace(link, final)  # atomic: a reader sees no emulation or a complete one
-        except BaseException:
-            shutil.rmtree(work, ignore_errors=True)
-            raise
-        _log(f"built in {time.monotonic() - t0:.0f} s")
+        final = _ensure(source, root, name)
+        os.utime(final, follow_symlinks=False)  # last use, for the prune
+        _prune(root, keep=name)
+        fcntl.flock(lock, fcntl.LOCK_SH)
+        yield final
+
+
+def ensure_emulation(source: Optional[Path] = None) -> Path:
+    """The path of a complete emulation (built if needed), for a caller that holds no lock."""
+    with emulation(source) as path:
+        return path
+
+
+def _ensure(source: Path, root: Path, name: str) -> Path:
+    final = root / name
+    for stale in root.glob(f"{name}.build-*"):  # a build that was killed
+        if not (final.is_symlink() and final.resolve() == stale.resolve()):
+            shutil.rmtree(stale, ignore_errors=True)
+    if (final / "emulation.json").is_file():
+        _log(f"cached: {final}")
         return final
+    work = Path(tempfile.mkdtemp(prefix=f"{name}.build-", dir=root))
+    t0 = time.monotonic()
+    _log(f"building {final} (a few minutes, once) in {work}")
+    try:
+        _build(source, work)
+        (work / "emulation.json").write_text(json.dumps({
+            "source_python": str(source), "ros_pins": ros_pins(),
+            "system_pins": system_pins(), "build_s": round(time.monotonic() - t0, 1),
+        }, indent=1) + "\n")
+        link = root / f".{name}.link-{os.getpid()}"
+        if link.is_symlink():
+            link.unlink()
+        link.symlink_to(work.name)
+        os.replace(link, final)  # atomic: a reader sees no emulation or a complete one
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    _log(f"built in {time.monotonic() - t0:.0f} s")
+    return final
+
+
+def _prune(root: Path, keep: str) -> None:
+    """Remove emulations of other inputs that nobody uses and that were unused for a day."""
+    for lock_path in root.glob("stock-jazzy-*.lock"):
+        name = lock_path.name[:-len(".lock")]
+        entry = root / name
+        if name == keep or (entry.is_symlink() and
+                            time.time() - entry.lstat().st_mtime < KEEP_UNUSED_S):
+            continue
+        with open(lock_path, "w") as other:
+            try:
+                fcntl.flock(other, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                continue  # in use or being built
+            _log(f"removing {entry}, unused for a day")
+            if entry.is_symlink():
+                target = entry.resolve()
+                entry.unlink()
+                shutil.rmtree(target, ignore_errors=True)
+            for build in root.glob(f"{name}.build-*"):
+                shutil.rmtree(build, ignore_errors=True)
 
 
 def paths(emu: Path) -> dict[str, Path]:
