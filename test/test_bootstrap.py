@@ -155,3 +155,20 @@ def test_the_workspace_venv_passes_the_check():
     out = subprocess.run([sys.executable, str(ROOT / "tools" / "bootstrap.py"), "--verify", str(reqs)],
                          capture_output=True, text=True)
     assert (out.returncode, out.stderr) == (0, "")
+
+
+def test_a_venv_that_is_a_link_is_replaced_not_followed(b, monkeypatch, tmp_path):
+    """A .venv link (e.g. committed by mistake) is unlinked; what it points to stays intact."""
+    other = tmp_path / "other-checkout" / ".venv"
+    (other / "bin").mkdir(parents=True)
+    (other / "bin" / "python").write_text("")
+    venv = tmp_path / "clone" / ".venv"
+    venv.parent.mkdir()
+    venv.symlink_to(other)
+    monkeypatch.setattr(b, "VENV", venv)
+    monkeypatch.setattr(b, "STAMP", venv / ".hover-env-stamp")
+    monkeypatch.setattr(b, "missing_prerequisites", lambda stock: [])
+    monkeypatch.setattr(b, "run", lambda cmd, helps, **kw: pytest.fail("stop after the link"))
+    with pytest.raises(pytest.fail.Exception):
+        b.ensure_env()
+    assert not venv.is_symlink() and (other / "bin" / "python").is_file()
