@@ -55,11 +55,38 @@ _NODES = ("disturbance_node", "controller_node", "sim_node")
 # Topics a mission publishes on: another publisher of any of them would mix into it.
 _MISSION_TOPICS = (topics.POSE, topics.ALTITUDE, topics.ODOM, topics.MOTOR_SPEEDS, topics.WIND,
                    topics.CONTROLLER_STATE, topics.ALTITUDE_SETPOINT)
+_PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
 _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
+
+
+def find_executable(name: str) -> Optional[str]:
+    """Where ``ros2 run PACKAGE name`` finds it (the ament index), else on PATH.
+
+    After ``source install/setup.bash`` on a stock install the executables are
+    in ``install/<pkg>/lib/<pkg>`` and not on PATH; env.sh puts them there too.
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        path = Path(get_package_prefix(_PACKAGE_OF[name])) / "lib" / _PACKAGE_OF[name] / name
+    except PackageNotFoundError:
+        path = None
+    if path is not None and os.access(path, os.X_OK):
+        return str(path)
+    return shutil.which(name)
+
+
+def _check_recording(args: argparse.Namespace) -> None:
+    """--record without the mcap packages: refused before any node starts (ValueError)."""
+    if args.record is not None and not args.headless:
+        from fuzzy_hover_control.recorder import mcap_missing
+        problem = mcap_missing()
+        if problem is not None:
+            raise ValueError(f"{problem} (or fly without --record)")
 
 
 def find_config_dir() -> Path:
@@ -308,16 +335,17 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
         if mcap is not None:
-            cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
+            cmd = [find_executable("hover_record") or "hover_record", str(mcap),
                    "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
             cmd += ["--clock"] if args.lockstep else []
             group.start("hover_record", cmd, env, echo=echo, may_finish=True)
             readers = 2
         for node in _NODES:
             for ns in namespaces:
-                exe = shutil.which(node)
+                exe = find_executable(node)
                 if exe is None:
-                    raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
+                    raise SystemExit(f"[hover_bringup] {node} is neither in the ament index nor "
+                                     "on PATH: source install/setup.bash (or env.sh) first")
                 cmd = [exe, "--ros-args", "--params-file", str(params_file)]
                 if node == "controller_node":
                     for extra in args.controller_params:
@@ -474,6 +502,7 @@ def main(argv: Optional[list[str]] = None) -> int:
             for kind in CONTROLLER_KINDS:
                 make_controller(kind, gains.get(kind, {}), quad)
             notes.append("controller_node also reads " + ", ".join(map(str, args.controller_params)))
+        _check_recording(args)
     except OSError as exc:  # a file that is missing or unreadable: its name and the reason
         what = f"cannot read {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
         print(f"[hover_bringup] error: {what}", file=sys.stderr)
