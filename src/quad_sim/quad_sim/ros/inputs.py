@@ -73,9 +73,14 @@ def subscribe_input(node: Node, msg_type: Any, topic: str, callback: Callable[[A
         if seen.first_time(info):
             callback(msg)
 
-    # rclpy hands a two-argument callback the MessageInfo too; its annotation names one argument.
+    # A volatile publisher never matches the latched reader, by design (the plain one takes
+    # it): no "incompatible QoS" warning from that reader. The plain reader keeps rclpy's
+    # warning, so a publisher neither reader can take (best effort) is still reported.
+    # (rclpy hands a two-argument callback the MessageInfo too; its annotation names one.)
     handler = cast(Callable[[Any], None], deliver)
-    latched = node.create_subscription(msg_type, topic, handler, topics.LATCHED_QOS, raw=raw)
+    quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _info: None)
+    latched = node.create_subscription(msg_type, topic, handler, topics.LATCHED_QOS, raw=raw,
+                                       event_callbacks=quiet)
     plain = node.create_subscription(msg_type, topic, handler, topics.PLAIN_QOS, raw=raw)
     return latched, plain
 
