@@ -42,6 +42,9 @@ NO_ROSDEP_KEY = {
     "mcap_ros2": "pip install mcap mcap-ros2-support (recording)",
     "skfuzzy": "pip: scikit-fuzzy, a test-only reference implementation",
     "control": "pip: control (python-control), a test-only reference",
+    "dask": "pip install dask distributed (hover_tune --workers > 1 or --scheduler)",
+    "distributed": "pip install dask distributed (hover_tune --workers > 1 or --scheduler)",
+    "psutil": "pip: psutil, a dependency of distributed (the Dask tests look at its processes)",
 }
 # ROS packages the code imports: their module name is their rosdep key.
 ROS_MODULES = ("rclpy", "std_msgs", "std_srvs", "geometry_msgs", "nav_msgs", "rosgraph_msgs",
