@@ -30,6 +30,28 @@ def _noop(x):
     return x
 
 
+def _process_cpu_s() -> float:
+    import resource
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _cpu_s(ex) -> float:
+    """CPU seconds used so far by whoever flies the tasks: this process (one
+    worker) or the Dask workers (a shared machine gives them less than a core each)."""
+    client = getattr(ex, "_client", None)
+    if client is None:
+        return _process_cpu_s()
+    return float(sum(client.run(_process_cpu_s).values()))
+
+
+def _timed(ex, fn, *a):
+    c0, t0 = _cpu_s(ex), time.perf_counter()
+    res = fn(ex, *a)
+    wall, cpu = time.perf_counter() - t0, _cpu_s(ex) - c0
+    return res, wall, cpu
+
+
 def _sweep(ex, draws: int) -> tuple[float, str]:
     from fuzzy_hover_control.mission import robustness
     t0 = time.perf_counter()
@@ -66,9 +88,9 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
         start_s = time.perf_counter() - t0
         try:
             log(f"parallel: {workers} worker(s), sweep of {draws} draws")
-            sweep_s, table = _sweep(ex, draws)
+            (_, table), sweep_s, sweep_cpu = _timed(ex, _sweep, draws)
             log(f"parallel: {workers} worker(s), sweep {sweep_s:.1f} s; one tuning generation")
-            gen_s, costs, size = _generation(ex, popsize, robust_draws)
+            (_, costs, size), gen_s, gen_cpu = _timed(ex, _generation, popsize, robust_draws)
             log(f"parallel: {workers} worker(s), generation {gen_s:.1f} s")
             over = None
             if workers > 1:
@@ -80,6 +102,8 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
             ex.close()
         out["by_workers"][str(workers)] = {"cluster_start_s": start_s, "sweep_s": sweep_s,
                                       "generation_s": gen_s, "overhead_per_task_s": over,
+                                      # CPU the flying got: cores' worth = cpu / wall
+                                      "sweep_cpu_s": sweep_cpu, "generation_cpu_s": gen_cpu,
                                       "table": table, "costs": costs}
     one, two = out["by_workers"]["1"], out["by_workers"]["2"]
     controllers = 5
@@ -91,6 +115,12 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
         identical_generation_costs=one["costs"] == two["costs"],
         speedup_sweep=one["sweep_s"] / two["sweep_s"],
         speedup_generation=one["generation_s"] / two["generation_s"],
+        # what the run got of the machine: cores' worth of CPU during the 2-worker sweep
+        cores_got_sweep_2workers=two["sweep_cpu_s"] / two["sweep_s"],
+        cores_got_sweep_1worker=one["sweep_cpu_s"] / one["sweep_s"],
+        # the speed-up with both runs given the CPU they asked for: CPU work per draw is
+        # (nearly) the same, so 2 workers / 1 worker in CPU seconds per wall second
+        cpu_efficiency_2workers=one["sweep_cpu_s"] / two["sweep_cpu_s"],
         sweep_task_s_1worker=one["sweep_s"] / tasks,
         # vehicle-missions of 30 s per second of one worker, from the 2-worker run
         throughput_per_worker_vehicles_per_s=vehicles / (2 * two["sweep_s"]),

@@ -206,3 +206,14 @@ def test_bad_workers_and_an_unreachable_scheduler_are_one_line_and_run_nothing(
     assert len(err) == 1 and err[0].startswith(
         "[hover_tune] error: cannot reach the Dask scheduler at tcp://127.0.0.1:9"), err
     assert not out.exists()
+
+
+def test_one_worker_is_the_serial_path_without_dask(tmp_path):
+    out = tmp_path / "tiny.yaml"
+    code = ("import sys; from fuzzy_hover_control.cli import tune; "
+            f"rc = tune.main(['--scenario', 'step_1m', '--duration', '1.0', '--popsize', '1', "
+            f"'--generations', '0', '--out', {str(out)!r}, '--workers', '1']); "
+            "print(rc, sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         timeout=120)
+    assert res.stdout.strip().splitlines()[-1] == "0 []", res.stdout + res.stderr
