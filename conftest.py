@@ -46,10 +46,16 @@ def _imports_ros_at_module_level(path: Path) -> bool:
                for n in names)
 
 
+# Test modules that import a ROS module of ours at module level in a way the scan
+# above does not see (importlib, found by its source).
+_NEEDS_ROS = {"test_mcap_missing.py"}
+
+
 def pytest_ignore_collect(collection_path: Path, config):
     """Without ROS (tools/no_ros), the test modules that need it are not collected."""
     if NO_ROS and collection_path.suffix == ".py" and collection_path.name.startswith("test_"):
-        return _imports_ros_at_module_level(collection_path) or None
+        return (collection_path.name in _NEEDS_ROS
+                or _imports_ros_at_module_level(collection_path)) or None
     return None
 
 
