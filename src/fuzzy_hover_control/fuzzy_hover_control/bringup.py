@@ -392,6 +392,17 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
         if time.monotonic() > deadline:
             raise SystemExit("[hover_bringup] error: the controller and the readers did not come "
                              f"up within {_START_TIMEOUT_S:g} s")
+    # Our sims are not started yet, so any publisher of their topics now is another's: a
+    # second look at the graph, seconds after the first (discovery may have been slow then).
+    from quad_sim.ros import domains
+    sim_topics = {f"{'/' + ns if ns else ''}/{t}" for ns in monitor.namespaces
+                  for t in (topics.ALTITUDE, topics.POSE, topics.ODOM)}
+    sim_topics |= {f"{'/' + ns if ns else ''}{topics.CLOCK}" for ns in monitor.namespaces}
+    found = domains.findings(monitor, set(), sim_topics)
+    if found:
+        raise DomainInUse(f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')} is in use: "
+                          f"{'; '.join(found)}; stopped before the sim started. Run beside it "
+                          "with --namespace NS or another ROS_DOMAIN_ID")
 
 
 class _ChildExited(Exception):
@@ -552,7 +563,15 @@ def main(argv: Optional[list[str]] = None) -> int:
     except KeyboardInterrupt:
         say("interrupted; all nodes stopped")
         return EXIT_INTERRUPTED
+    except DomainInUse as exc:
+        print(f"[hover_bringup] error: {exc}", file=sys.stderr)
+        return EXIT_DOMAIN_IN_USE
     metrics = {}
+    empty = [label for label, tr in traces.items() if len(tr.t_s) == 0]
+    if empty:  # e.g. every sample failsafe: nothing to report on
+        print(f"[hover_bringup] error: no controlled altitude sample was recorded for "
+              f"{', '.join(empty)}", file=sys.stderr)
+        return EXIT_CHILD_FAILED
     for label, tr in traces.items():
         write_csv(tr, out_dir / f"altitude-{label.replace(' ', '-').replace('/', '')}.csv")
         metrics[label] = evaluate(tr, scenario)

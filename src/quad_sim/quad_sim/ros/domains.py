@@ -60,7 +60,9 @@ def domain_env(domain: int) -> dict[str, str]:
 # started by a test inside the test's reserved domain is not refused.
 MISSION_LOCK_PORT_BASE = 39200
 MAX_DOMAIN_ID = 101  # the highest id safe on Linux with the default DDS ports
-GRAPH_LOOK_S = 1.0   # wall time to let discovery show what a domain already holds [s]
+GRAPH_LOOK_S = 2.0   # shortest look at a domain's graph before a mission starts [s]
+GRAPH_SETTLE_S = 1.0  # the look goes on until nothing new has appeared for this long [s]
+GRAPH_LOOK_MAX_S = 6.0  # ... but no longer than this [s]
 
 
 def hold_mission_domain(domain: int) -> socket.socket | None:
@@ -83,8 +85,10 @@ def mission_names(namespaces: list[str], nodes: tuple[str, ...], topic_names: tu
 def graph_findings(domain: int, node_names: set[str], topic_names: set[str],
                    look_s: float = GRAPH_LOOK_S) -> list[str]:
     """What the graph of ``domain`` (this host) already has that would mix into a
-    mission: nodes of its names and publishers of its topics, after ``look_s``
-    of discovery, e.g. ['1 publisher of /altitude (/sim_node)', 'node /sim_node'].
+    mission: nodes of its names and publishers of its topics, e.g.
+    ['1 publisher of /altitude (/sim_node)', 'node /sim_node']. Discovery on a
+    busy machine can take seconds: the look lasts at least ``look_s`` and goes
+    on while the graph still changes (GRAPH_SETTLE_S, at most GRAPH_LOOK_MAX_S).
 
     Subscribers alone are not counted: they put nothing on the mission's
     topics, and a ``ros2 topic echo /altitude`` started before the mission is
@@ -99,19 +103,27 @@ def graph_findings(domain: int, node_names: set[str], topic_names: set[str],
         node = rclpy.create_node(f"hover_bringup_look_{os.getpid()}", context=context,
                                  start_parameter_services=False, enable_rosout=False)
         try:
-            deadline = time.monotonic() + look_s
+            start = last_change = time.monotonic()
             found: list[str] = []
-            while time.monotonic() < deadline:
-                found = _findings(node, node_names, topic_names)
+            seen: set[str] = set()
+            while True:
+                now = time.monotonic()
+                graph = {*node.get_node_names(), *(t for t, _ in node.get_topic_names_and_types())}
+                if graph - seen:
+                    seen |= graph
+                    last_change = now
+                if (now - start >= look_s and now - last_change >= GRAPH_SETTLE_S) \
+                        or now - start >= GRAPH_LOOK_MAX_S:
+                    return findings(node, node_names, topic_names)
                 time.sleep(0.05)
-            return found
         finally:
             node.destroy_node()
     finally:
         context.try_shutdown()
 
 
-def _findings(node, node_names: set[str], topic_names: set[str]) -> list[str]:
+def findings(node, node_names: set[str], topic_names: set[str]) -> list[str]:
+    """Nodes of ``node_names`` and publishers of ``topic_names`` in ``node``'s graph now."""
     found = []
     for name, ns in node.get_node_names_and_namespaces():
         full = f"{ns.rstrip('/')}/{name}"
