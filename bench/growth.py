@@ -9,9 +9,9 @@ from common import BENCH, CONFIG, log
 
 
 def headless_curve(durations) -> list[dict]:
-    from fuzzy_hover_control.core.controllers import make_controller
-    from fuzzy_hover_control.core.headless import fly
-    from fuzzy_hover_control.core.scenario import load_scenario
+    from fuzzy_hover_control.flight.controllers import make_controller
+    from fuzzy_hover_control.mission.headless import fly
+    from fuzzy_hover_control.mission.scenario import load_scenario
     base = load_scenario("hover_8m_gust", CONFIG / "scenarios")
     rows = []
     for d in durations:
@@ -46,7 +46,7 @@ def plot(headless_rows, batch: dict, path: Path = BENCH / "cost_growth.png") -> 
         b.set_yscale("log")
         b.legend(fontsize=8)
     else:
-        b.text(0.5, 0.5, "core/batch.py: pending\n(not available at run time)", ha="center",
+        b.text(0.5, 0.5, "mission/fleet.py: pending\n(not available at run time)", ha="center",
                va="center", transform=b.transAxes)
     b.set_xlabel("vehicles N")
     b.set_ylabel("wall time [s]")

@@ -136,7 +136,7 @@ def test_ctrl_c_at_any_moment_of_start_up(ros, tmp_path, after, delay_s):
 def test_full_disk_while_recording_keeps_what_was_written(ros, tmp_path, hover_yaml):
     """The recorder's file stops growing (RLIMIT_FSIZE stands in for a full disk):
     one fatal line, status 1, and the file reads back up to where it stopped."""
-    from fuzzy_hover_control.recorder import read_messages
+    from fuzzy_hover_control.mission.recorder import read_messages
 
     ros.start("sim_node", params_file=hover_yaml)
     ros.spin_until(lambda: ros.node.count_publishers(topics.ALTITUDE) >= 1, 15.0, "the sim")

@@ -10,7 +10,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 EXECUTABLES = {
     "quad_sim": ["sim_node", "disturbance_node"],
-    "fuzzy_hover_control": ["controller_node", "hover_bringup", "hover_results", "hover_record", "hover_tune"],
+    "fuzzy_hover_control": ["controller_node", "hover_bringup", "hover_results", "hover_record",
+                            "hover_tune"],
 }
 
 
@@ -31,6 +32,7 @@ def test_every_package_is_in_the_ament_index():
     assert (share / "config" / "scenarios" / "hover_8m_gust.yaml").is_file()
 
 
+@pytest.mark.ros
 def test_interfaces_are_generated_with_their_definitions():
     from ament_index_python.packages import get_package_share_directory
 

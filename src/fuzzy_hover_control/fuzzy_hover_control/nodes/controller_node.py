@@ -8,37 +8,37 @@ altitude sample, and ``controller_state`` (hover_msgs/ControllerState) with
 it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
 ``pid``; their sets and gains live under ``fuzzy_pd.*``, ``pd.*``,
 ``pid.*``. The failsafe (stale or non-finite altitude) is described in
-:mod:`fuzzy_hover_control.core.supervisor`.
+:mod:`fuzzy_hover_control.flight.supervisor`.
 """
 
 from __future__ import annotations
 
 import time
+from typing import Optional
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.timer import Timer
 from std_msgs.msg import Float64
 
-from fuzzy_hover_control.core.controllers import (FuzzyPDParams, PDParams, PIDParams,
-                                                  make_controller)
-from fuzzy_hover_control.core.supervisor import AltitudeSupervisor, ControllerSettings, Decision
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.flight.supervisor import (CONTROLLER_NODE, AltitudeSupervisor,
+                                                   ControllerSettings, Decision)
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
-from quad_sim.core.params import QuadParams
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_s
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
-GAIN_GROUPS = {"fuzzy_pd": (FuzzyPDParams, "fuzzy_pd."), "pd": (PDParams, "pd."),
-               "pid": (PIDParams, "pid.")}
 
 
 class ControllerNode(Node):
+    sup: AltitudeSupervisor   # made by _build()
+
     def __init__(self) -> None:
         super().__init__("controller_node")
-        groups = {"quad": (QuadParams, ""), "settings": (ControllerSettings, ""), **GAIN_GROUPS}
-        self.params = SpecParameters(self, groups, on_change=self._on_params)
+        self.params = SpecParameters(self, CONTROLLER_NODE, on_change=self._on_params)
         self._build()
         self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
@@ -48,7 +48,7 @@ class ControllerNode(Node):
                                  event_callbacks=self._altitude_watch.callbacks)
         # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
         subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
-        self._watchdog = None
+        self._watchdog: Optional[Timer] = None
         self._start_watchdog()
 
     def _start_watchdog(self) -> None:

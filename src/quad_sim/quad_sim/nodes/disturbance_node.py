@@ -21,9 +21,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hover_msgs.srv import TriggerGust
-from quad_sim.core import spec
-from quad_sim.core.params import QuadParams
-from quad_sim.core.wind import (DisturbanceSettings, GustLimits, GustRequestError, WindField,
+from quad_sim.wind import (DISTURBANCE_NODE, DisturbanceSettings, GustRequestError, WindField,
                                 describe, make_gust)
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
@@ -34,11 +32,7 @@ from quad_sim.ros.runner import main_for
 class DisturbanceNode(Node):
     def __init__(self) -> None:
         super().__init__("disturbance_node")
-        self.params = SpecParameters(
-            self, {"limits": (GustLimits, ""), "settings": (DisturbanceSettings, "")},
-            read_only=("publish_on_clock", "publish_rate_hz", "schedule_enabled", "schedule_start_s"),
-            on_change=self._on_params,
-            extra_known=spec.specs(QuadParams))  # the shared vehicle section of the YAML
+        self.params = SpecParameters(self, DISTURBANCE_NODE, on_change=self._on_params)
         self.settings: DisturbanceSettings = self.params.values["settings"]
         self.field = WindField(self.params.values["limits"])
         self._epoch_ns = 0 if self._on_sim_time() else self.get_clock().now().nanoseconds
@@ -51,14 +45,16 @@ class DisturbanceNode(Node):
             self.create_timer(0.1, lambda: None, clock=_RclpyClock(clock_type=ClockType.STEADY_TIME))
         else:
             self.create_timer(1.0 / self.settings.publish_rate_hz, self._publish_now)
-        self._edge_timers = []
+        self._edge_timers: list = []
         if self.settings.schedule_enabled:
             s = self.settings
             self._schedule(make_gust(s.default_gust_speed_m_s, s.default_gust_duration_s,
                                      s.default_gust_shape, start_delay_s=s.schedule_start_s,
                                      now_s=0.0, limits=self.field.limits))
+        rate = ("every /clock tick" if self.settings.publish_on_clock
+                else f"{self.settings.publish_rate_hz} Hz")
         self.get_logger().info(
-            f"ready: wind at {'every /clock tick' if self.settings.publish_on_clock else str(self.settings.publish_rate_hz) + ' Hz'}, "
+            f"ready: wind at {rate}, "
             f"gusts up to {self.field.limits.max_gust_speed_m_s:g} m/s for up to "
             f"{self.field.limits.max_gust_duration_s:g} s"
             + (f", scheduled: {describe(self.field.profiles[0])}" if self.field.profiles else ""))

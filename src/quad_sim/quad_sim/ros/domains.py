@@ -73,7 +73,8 @@ def hold_mission_domain(domain: int) -> socket.socket | None:
 def mission_names(namespaces: list[str], nodes: tuple[str, ...], topic_names: tuple[str, ...],
                   clock: str) -> tuple[set[str], set[str]]:
     """Fully qualified node and topic names a mission in ``namespaces`` would use."""
-    node_names, topics_used = set(), set()
+    node_names: set[str] = set()
+    topics_used: set[str] = set()
     for ns in namespaces:
         base = f"/{ns}" if ns else ""
         node_names.update(f"{base}/{n}" for n in nodes)
@@ -104,7 +105,6 @@ def graph_findings(domain: int, node_names: set[str], topic_names: set[str],
                                  start_parameter_services=False, enable_rosout=False)
         try:
             start = last_change = time.monotonic()
-            found: list[str] = []
             seen: set[str] = set()
             while True:
                 now = time.monotonic()

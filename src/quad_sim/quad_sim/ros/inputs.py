@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any, Callable, Hashable, Mapping
+from typing import Any, Callable, Hashable, Mapping, cast
 
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -76,10 +76,12 @@ def subscribe_input(node: Node, msg_type: Any, topic: str, callback: Callable[[A
     # A volatile publisher never matches the latched reader, by design (the plain one takes
     # it): no "incompatible QoS" warning from that reader. The plain reader keeps rclpy's
     # warning, so a publisher neither reader can take (best effort) is still reported.
+    # (rclpy hands a two-argument callback the MessageInfo too; its annotation names one.)
+    handler = cast(Callable[[Any], None], deliver)
     quiet = SubscriptionEventCallbacks(incompatible_qos=lambda _info: None)
-    latched = node.create_subscription(msg_type, topic, deliver, topics.LATCHED_QOS, raw=raw,
+    latched = node.create_subscription(msg_type, topic, handler, topics.LATCHED_QOS, raw=raw,
                                        event_callbacks=quiet)
-    plain = node.create_subscription(msg_type, topic, deliver, topics.PLAIN_QOS, raw=raw)
+    plain = node.create_subscription(msg_type, topic, handler, topics.PLAIN_QOS, raw=raw)
     return latched, plain
 
 

@@ -1,0 +1,606 @@
+"""hover_bringup: start the three nodes, fly a scenario, report it.
+
+Instead of ``ros2 launch`` (not on PyPI): ``sim_node``, ``disturbance_node``
+and ``controller_node`` run as child processes with
+``--ros-args --params-file config/hover.yaml --params-file <overrides>``,
+where the overrides come from the scenario and the options below. Their logs
+are forwarded with a ``[node]`` prefix. If a child exits, the others are
+stopped and the bringup exits non-zero naming it; Ctrl-C or SIGTERM stops all
+of them within 2 s.
+
+``--headless`` flies the same scenario in this process on the cores (no DDS):
+the same dynamics and controller code, step for step what lockstep does.
+
+Examples::
+
+    hover_bringup                                   # hover_8m_gust, fuzzy_pd, real time
+    hover_bringup --scenario step_1m --controller all --lockstep --plot
+    hover_bringup --headless --controller all --plot
+    hover_bringup --vehicles 3 --duration 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import yaml
+
+from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
+from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
+from fuzzy_hover_control.mission.params_file import (controller_gains, find_config_dir, node_config,
+                                                     vehicle_params)
+from fuzzy_hover_control.mission.params_file import dump as params_file_text
+from fuzzy_hover_control.mission.processes import ProcessGroup
+from fuzzy_hover_control.mission.registry import NODES
+from fuzzy_hover_control.mission.report import table
+from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
+from quad_sim.ros.stop import install_stop_handlers
+from quad_sim.vehicle import QuadParams
+
+EXIT_BAD_START = 2  # a bad option, file, folder or environment: one line, nothing started
+EXIT_CHILD_FAILED = 3
+EXIT_DOMAIN_IN_USE = 4
+EXIT_INTERRUPTED = 130
+# Start order: the sim last, once the monitor (and the recorder) read the
+# controller's and the sim's topics, so no sample of the mission is missed;
+# the sim then holds t = 0 until the controller answers its first sample.
+_NODES = ("disturbance_node", "controller_node", "sim_node")
+_PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
+_START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
+_LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
+_RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
+_CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
+_STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
+
+
+def find_executable(name: str) -> Optional[str]:
+    """Where ``ros2 run PACKAGE name`` finds it (the ament index), else on PATH.
+
+    After ``source install/setup.bash`` on a stock install the executables are
+    in ``install/<pkg>/lib/<pkg>`` and not on PATH; env.sh puts them there too.
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        path = Path(get_package_prefix(_PACKAGE_OF[name])) / "lib" / _PACKAGE_OF[name] / name
+    except PackageNotFoundError:
+        path = None
+    if path is not None and os.access(path, os.X_OK):
+        return str(path)
+    return shutil.which(name)
+
+
+def _check_recording(args: argparse.Namespace) -> None:
+    """--record without the mcap packages: refused before any node starts (ValueError)."""
+    if args.record is not None and not args.headless:
+        from fuzzy_hover_control.mission.recorder import mcap_missing
+        problem = mcap_missing()
+        if problem is not None:
+            raise ValueError(f"{problem} (or fly without --record)")
+
+
+def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="hover_bringup", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("Examples::")[1])
+    ap.add_argument("--scenario", default="hover_8m_gust",
+                    help="name in config/scenarios/ or a path (default: %(default)s)")
+    ap.add_argument("--controller", default="fuzzy_pd", choices=(*CONTROLLER_KINDS, "all"),
+                    help="controller to fly; 'all' flies each in turn (default: %(default)s)")
+    ap.add_argument("--duration", type=float, help="override the scenario's duration [s]")
+    ap.add_argument("--lockstep", action="store_true",
+                    help="the sim is the clock and waits for every command: repeatable, as fast as "
+                         "the loop runs")
+    ap.add_argument("--namespace", default="", help="namespace of the vehicle (e.g. quad1)")
+    ap.add_argument("--vehicles", type=int, default=1,
+                    help="fly N vehicles, each in its own namespace quad1..quadN")
+    ap.add_argument("--record", nargs="?", const="", metavar="MCAP",
+                    help="record every topic to an MCAP file (default: <out>/run-<controller>.mcap; "
+                         "with --controller all, one file per controller)")
+    ap.add_argument("--plot", action="store_true", help="write the Figure 8 style PNG")
+    ap.add_argument("--headless", action="store_true", help="fly on the cores in this process, no DDS")
+    ap.add_argument("--params-file", type=Path, help="parameter YAML (default: config/hover.yaml)")
+    ap.add_argument("--controller-params", type=Path, action="append", default=[], metavar="YAML",
+                    help="a second params file for controller_node only, e.g. "
+                         "config/fuzzy_pd_tuned.yaml (repeatable; the scenario still picks "
+                         "the controller and the setpoint)")
+    ap.add_argument("--out", type=Path, help="output folder (default: runs/<scenario>-<time>)")
+    ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
+    args = ap.parse_args(argv)
+    if args.vehicles < 1 or args.vehicles > 32:
+        ap.error(f"--vehicles {args.vehicles}: allowed 1..32")
+    if args.namespace and args.vehicles > 1:
+        ap.error("--namespace and --vehicles N > 1 exclude each other")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        ap.error(f"--duration {args.duration}: must be a positive number of seconds")
+    return args
+
+
+_STOP = None  # set by main(): SIGINT/SIGTERM request a stop, checked between callbacks
+
+
+def _check_stop() -> None:
+    if _STOP is not None and _STOP.is_set():
+        raise KeyboardInterrupt
+
+
+def say(msg: str) -> None:
+    print(f"[hover_bringup] {msg}", flush=True)
+
+
+# ---------------------------------------------------------------- parameters
+def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
+    """The parameters (section -> {name: value}) the scenario and options add on top of hover.yaml."""
+    g = scenario.gust
+    out: dict[str, dict] = {"/**": {"use_sim_time": True}}
+    for i, ns in enumerate(namespaces):
+        x, y, z = scenario.initial_position_m
+        prefix = f"/{ns}" if ns else ""
+        out[f"{prefix}/sim_node"] = {
+            "use_sim_time": False,  # the sim is the clock
+            "time_mode": "lockstep" if lockstep else "realtime",
+            # Lockstep waits for the wind of every step only when a gust can blow: without
+            # one the wind is zero throughout, and the extra round trip costs a third of the speed.
+            "lockstep_wait_for_wind": bool(lockstep and g is not None),
+            "start_on_first_command": True,  # mission t = 0 is when the controller answers
+            "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
+            "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}
+        ctl: dict[str, Any] = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
+        if lockstep:
+            # A sim on a busy machine may pause between steps; a failsafe would reset the
+            # controller and break repeatability. A sim that died still trips it.
+            ctl["altitude_timeout_s"] = _LOCKSTEP_WATCHDOG_S
+        out[f"{prefix}/controller_node"] = ctl
+        dist: dict[str, Any] = {"publish_on_clock": bool(lockstep and g is not None),
+                                "schedule_enabled": g is not None}
+        if g is not None:
+            dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
+                         "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
+        out[f"{prefix}/disturbance_node"] = dist
+    return out
+
+
+# ------------------------------------------------------------------- domain
+class DomainInUse(Exception):
+    """The domain the user asked for already carries a mission's names."""
+
+
+def choose_domain(namespaces: list[str], environ=os.environ) -> tuple[int, list, str]:
+    """The ROS domain this mission flies in, the locks that hold it, and what to say.
+
+    A mission never flies on messages that are not its own. Before any node
+    starts it takes the domain's mission lock (so two bringups that look at
+    the same moment never share it) and looks at the graph for nodes of its
+    names and publishers of its topics (hand-started nodes, another run).
+    With ``ROS_DOMAIN_ID`` unset and domain 0 in use, it takes a free domain
+    of its own and says which (``ROS_DOMAIN_ID=N ros2 topic echo ...`` reaches
+    it): two ``make run`` side by side both fly. With ``ROS_DOMAIN_ID`` set,
+    the user chose that domain, so a busy one is refused (:class:`DomainInUse`)
+    rather than left silently.
+    """
+    from quad_sim.ros import domains, topics
+
+    # Topics a mission publishes on: another publisher of any of them would mix into it.
+    mission_topics = (topics.POSE, topics.ALTITUDE, topics.ODOM, topics.MOTOR_SPEEDS, topics.WIND,
+                      topics.CONTROLLER_STATE, topics.ALTITUDE_SETPOINT)
+    raw = environ.get("ROS_DOMAIN_ID", "").strip()
+    explicit = raw != ""
+    if explicit and not (raw.isdigit() and 0 <= int(raw) <= 232):
+        raise ValueError(f"ROS_DOMAIN_ID={raw!r}: must be an integer in 0..232 (0..101 on Linux)")
+    wanted = int(raw) if explicit else 0
+    node_names, topic_names = domains.mission_names(namespaces, _NODES, mission_topics, topics.CLOCK)
+
+    def look(domain: int) -> tuple[list, list[str]]:
+        lock = domains.hold_mission_domain(domain)
+        if lock is None:
+            return [], [f"another hover_bringup on this host flies in domain {domain}"]
+        found = domains.graph_findings(domain, node_names, topic_names)
+        if found:
+            lock.close()
+            return [], found
+        return [lock], []
+
+    locks, found = look(wanted)
+    if not found:
+        return wanted, locks, ""
+    if explicit:
+        raise DomainInUse(
+            f"ROS_DOMAIN_ID={wanted} is in use: {'; '.join(found)}. Run beside it with "
+            "--namespace NS, another ROS_DOMAIN_ID, or with ROS_DOMAIN_ID unset to let "
+            "hover_bringup take a free domain")
+    for domain in range(1, domains.MAX_DOMAIN_ID):
+        held = domains.hold_test_domain(domain)  # not one a test run holds either
+        if held is None:
+            continue
+        locks, busy = look(domain)
+        if not busy:
+            return domain, [held, *locks], (
+                f"domain 0 is in use ({'; '.join(found)}): flying in ROS_DOMAIN_ID={domain} "
+                f"(reach it with e.g. 'ROS_DOMAIN_ID={domain} ros2 topic echo /altitude')")
+        held.close()
+    raise DomainInUse(f"domain 0 is in use ({'; '.join(found)}) and no free domain was found "
+                      f"in 1..{domains.MAX_DOMAIN_ID - 1}")
+
+
+def check_out_dir(out_dir: Path) -> None:
+    """Create the output folder and prove it writable, before anything starts (OSError if not)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    probe = out_dir / f".hover_bringup-write-test-{os.getpid()}"
+    probe.write_bytes(b"")
+    probe.unlink()
+
+
+# --------------------------------------------------------------------- runs
+def fly_headless(scenario: Scenario, kind: str, quad: QuadParams, gains: dict) -> Trace:
+    controller = make_controller(kind, gains.get(kind, {}), quad)
+    last = [-1.0]
+
+    def progress(t_s: float, z_m: float) -> None:
+        _check_stop()
+        if t_s - last[0] >= 5.0:
+            last[0] = t_s
+            say(f"{kind}: t = {t_s:5.1f} s  altitude {z_m:6.3f} m")
+
+    return fly(scenario, controller, quad, progress=progress)
+
+
+def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file: Path,
+            out_dir: Path, namespaces: list[str]) -> dict[str, Trace]:
+    """Start the nodes, follow the run until the scenario's end, stop them."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from fuzzy_hover_control.mission.recorder import RunMonitor
+
+    overrides = out_dir / f"params-{kind}.yaml"
+    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep)))
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    mcap = None
+    if args.record is not None:
+        mcap = Path(args.record) if args.record else out_dir / f"run-{kind}.mcap"
+        if args.record and args.controller == "all":
+            mcap = mcap.with_name(f"{mcap.stem}-{kind}{mcap.suffix}")
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)  # Ctrl-C: KeyboardInterrupt, our cleanup
+    monitor = RunMonitor(namespaces)
+    executor = SingleThreadedExecutor()
+    executor.add_node(monitor)
+    group = ProcessGroup()
+    echo = ((lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet
+            else (lambda line: True))
+    failed: Optional[str] = None
+    try:
+        failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,
+                                   overrides, env, echo, namespaces, mcap)
+    finally:
+        statuses = group.stop()
+        executor.shutdown()
+        monitor.destroy_node()
+        rclpy.try_shutdown()
+    if failed:
+        say(f"error: {failed} exited (status {statuses.get(failed)}); stopped the others")
+        raise SystemExit(EXIT_CHILD_FAILED)
+    if mcap is not None:  # the recording is complete; the live monitor may have skipped samples
+        from fuzzy_hover_control.mission.recorder import samples_from_mcap
+        samples = samples_from_mcap(mcap, namespaces)
+    else:
+        samples = {ns: (monitor.altitude[ns], monitor.state[ns], monitor.wind[ns]) for ns in namespaces}
+    return {ns or "/": _trace(*samples[ns], scenario) for ns in namespaces}
+
+
+def _start_and_follow(executor, monitor, group, scenario, kind, args, params_file, overrides,
+                      env, echo, namespaces, mcap) -> Optional[str]:
+    """Start the nodes (see _NODES) and follow the run; a dead child's name or None."""
+    from quad_sim.ros import topics
+    readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
+    try:
+        if mcap is not None:
+            cmd = [find_executable("hover_record") or "hover_record", str(mcap),
+                   "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
+            cmd += ["--clock"] if args.lockstep else []
+            group.start("hover_record", cmd, env, echo=echo, may_finish=True)
+            readers = 2
+        for node in _NODES:
+            for ns in namespaces:
+                exe = find_executable(node)
+                if exe is None:
+                    raise SystemExit(f"[hover_bringup] {node} is neither in the ament index nor "
+                                     "on PATH: source install/setup.bash (or env.sh) first")
+                cmd = [exe, "--ros-args", "--params-file", str(params_file)]
+                if node == "controller_node":
+                    for extra in args.controller_params:
+                        cmd += ["--params-file", str(extra)]
+                cmd += ["--params-file", str(overrides)]
+                if ns:  # each vehicle its own topics, and its own sim clock
+                    cmd += ["-r", f"__ns:=/{ns}", "-r", f"{topics.CLOCK}:=/{ns}{topics.CLOCK}"]
+                group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
+            if node == "controller_node":
+                _wait_for_readers(executor, monitor, group, readers)
+    except _ChildExited as exc:
+        return str(exc)
+    say(f"flying {scenario.name} with {kind} "
+        f"({'lockstep' if args.lockstep else 'real time'}, {len(namespaces)} vehicle(s), "
+        f"{scenario.duration_s:g} s)")
+    failed = _follow(executor, monitor, group, scenario)
+    if failed is None and mcap is not None:
+        recorder = group.children[0]
+        try:
+            _wait_or_stop(recorder.proc, _RECORDER_DRAIN_S)
+        except subprocess.TimeoutExpired:
+            say(f"warning: the recorder had not caught up {_RECORDER_DRAIN_S:g} s after the end")
+    return failed
+
+
+def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> None:
+    """Before the sim starts: every controller's state is read by ``readers``
+    subscribers (the monitor and the recorder) and the controller listens
+    for altitude."""
+    deadline = time.monotonic() + _START_TIMEOUT_S
+
+    def ready(ns: str) -> bool:
+        base = f"/{ns}/" if ns else "/"
+        state = base + "controller_state"
+        return (monitor.count_publishers(state) >= 1 and monitor.count_subscribers(state) >= readers
+                and monitor.count_subscribers(base + "altitude") >= readers)
+
+    while not all(ready(ns) for ns in monitor.namespaces):
+        executor.spin_once(timeout_sec=0.05)
+        _check_stop()
+        dead = group.first_exited()
+        if dead is not None:
+            raise _ChildExited(dead.name)
+        if time.monotonic() > deadline:
+            raise SystemExit("[hover_bringup] error: the controller and the readers did not come "
+                             f"up within {_START_TIMEOUT_S:g} s")
+    # Our sims are not started yet, so any publisher of their topics now is another's: a
+    # second look at the graph, seconds after the first (discovery may have been slow then).
+    from quad_sim.ros import domains, topics
+    sim_topics = {f"{'/' + ns if ns else ''}/{t}" for ns in monitor.namespaces
+                  for t in (topics.ALTITUDE, topics.POSE, topics.ODOM)}
+    sim_topics |= {f"{'/' + ns if ns else ''}{topics.CLOCK}" for ns in monitor.namespaces}
+    found = domains.findings(monitor, set(), sim_topics)
+    if found:
+        raise DomainInUse(f"ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID', '0')} is in use: "
+                          f"{'; '.join(found)}; stopped before the sim started. Run beside it "
+                          "with --namespace NS or another ROS_DOMAIN_ID")
+
+
+class _ChildExited(Exception):
+    pass
+
+
+def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optional[str]:
+    """Spin until sim time reaches the scenario's end; the name of a dead child, if any."""
+    next_report = 0.0
+    last_t, last_change = -1.0, time.monotonic()
+    while True:
+        batch_end = time.monotonic() + _CHECK_PERIOD_S
+        while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
+            executor.spin_once(timeout_sec=_CHECK_PERIOD_S)
+        _check_stop()
+        dead = group.first_exited()
+        if dead is not None:
+            return dead.name
+        t = monitor.sim_time_s()
+        if t != last_t:
+            last_t, last_change = t, time.monotonic()
+        elif time.monotonic() - last_change > _STALL_TIMEOUT_S:
+            raise SystemExit(f"[hover_bringup] error: sim time stuck at {t:.3f} s for "
+                             f"{_STALL_TIMEOUT_S:g} s")
+        if t >= next_report:
+            _progress(monitor, scenario, t)
+            next_report += 1.0
+        if t >= scenario.duration_s:
+            return None
+
+
+def _wait_or_stop(proc, timeout_s: float) -> None:
+    """Wait for a process, but give way to Ctrl-C at once."""
+    deadline = time.monotonic() + timeout_s
+    while proc.poll() is None:
+        _check_stop()
+        if time.monotonic() > deadline:
+            raise subprocess.TimeoutExpired(proc.args, timeout_s)
+        time.sleep(0.05)
+
+
+def _phase(scenario: Scenario, t: float, z: float) -> str:
+    g = scenario.gust
+    if g is not None and g.start_s <= t < g.end_s:
+        return "gust"
+    band = 0.02 * abs(scenario.setpoint_m - scenario.initial_altitude_m)
+    if abs(z - scenario.setpoint_m) <= band:
+        return "hold"
+    return "recover" if g is not None and t >= g.end_s else "climb"
+
+
+def _progress(monitor, scenario: Scenario, t: float) -> None:
+    parts = []
+    for ns, samples in monitor.altitude.items():
+        if samples:
+            z = samples[-1][1]
+            parts.append(f"{ns + ': ' if ns else ''}z {z:6.3f} m ({_phase(scenario, t, z)})")
+    say(f"t = {t:5.1f} / {scenario.duration_s:g} s  " + "  ".join(parts))
+
+
+def _trace(altitude, state, wind_samples, scenario: Scenario) -> Trace:
+    """A Trace of one vehicle from (stamp, value) samples; one row per distinct stamp."""
+    import numpy as np
+    alt: dict[float, float] = {}
+    for t, z in altitude:
+        alt.setdefault(t, z)
+    ts = np.array(sorted(t for t in alt if t <= scenario.duration_s + 1e-9))
+    z = np.array([alt[t] for t in ts])
+    cmd = {t: w for t, w, _, _ in state}
+    sat = {t: s for t, _, s, _ in state}
+    wind_t = [w[0] for w in wind_samples]
+    wind_v = [w[1] for w in wind_samples]
+    nan = np.full(len(ts), np.nan)
+    wind = np.interp(ts, wind_t, wind_v, left=0.0) if wind_t else np.zeros(len(ts))
+    return Trace(ts, z, nan.copy(), np.full(len(ts), scenario.setpoint_m),
+                 np.array([cmd.get(t, np.nan) for t in ts]), wind, nan.copy(), nan.copy(), nan.copy(),
+                 np.array([bool(sat.get(t, False)) for t in ts]))
+
+
+# -------------------------------------------------------------------- output
+def write_csv(trace: Trace, path: Path) -> None:
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_s", "altitude_m", "setpoint_m", "command_rad_s", "wind_z_m_s", "saturated"])
+        for row in zip(trace.t_s, trace.altitude_m, trace.setpoint_m, trace.command_rad_s,
+                       trace.wind_z_m_s, trace.saturated):
+            w.writerow([f"{row[0]:.6f}", f"{row[1]:.6f}", f"{row[2]:.3f}", f"{row[3]:.3f}",
+                        f"{row[4]:.3f}", int(row[5])])
+
+
+def _unreadable(exc: OSError) -> str:
+    """A file that is missing or unreadable: its name and the reason."""
+    return f"cannot read {exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+
+
+class _BadStart(Exception):
+    """A check before anything starts failed: one line for stderr, and the exit status."""
+
+    def __init__(self, line: str, status: int = EXIT_BAD_START) -> None:
+        super().__init__(line)
+        self.line, self.status = line, status
+
+
+def _read_inputs(args: argparse.Namespace, config: Path,
+                 params_file: Path) -> tuple[Scenario, QuadParams, dict, list[str]]:
+    """The scenario, the vehicle, the controllers' gains and the notes to say later."""
+    try:
+        scenario = load_scenario(args.scenario, config / "scenarios")
+        notes = []  # said once every check has passed: a bad start is one line
+        if args.duration is not None:
+            full, scenario = scenario, scenario.with_duration(args.duration)
+            if full.gust is not None and scenario.gust is None:
+                notes.append(f"--duration {args.duration:g} s ends before the gust at "
+                             f"{full.gust.start_s:g} s: flying without the gust")
+        quad = vehicle_params(params_file)
+        gains = controller_gains(params_file, args.controller_params)
+        _check_recording(args)
+    except OSError as exc:
+        raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
+    except (ValueError, yaml.YAMLError) as exc:
+        raise _BadStart(f"[hover_bringup] error: {str(exc).strip()}".splitlines()[0]) from None
+    if args.controller_params:
+        notes.append("controller_node also reads " + ", ".join(map(str, args.controller_params)))
+    return scenario, quad, gains, notes
+
+
+def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> None:
+    """Each node's parameters checked as the node checks them at start-up, with
+    its own line: the headless run flies nothing the nodes would refuse."""
+    node_files = {node: [params_file] for node in NODES}
+    node_files["controller_node"] += controller_params
+    for node, paths in node_files.items():
+        try:
+            node_config(paths, node)
+        except OSError as exc:
+            raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
+        except (ValueError, yaml.YAMLError) as exc:
+            raise _BadStart(f"[{node}] configuration error: {str(exc).strip()}".splitlines()[0]) \
+                from None
+
+
+def _claim_domain(namespaces: list[str]) -> list:
+    """Before a flight over DDS: security, discovery range and a domain of the
+    mission's own (ROS_DOMAIN_ID set here); the locks that hold it."""
+    from quad_sim.ros.security import security_problem
+    problem = security_problem()
+    if problem is not None:
+        raise _BadStart(f"[hover_bringup] error: {problem}")
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    try:
+        domain, locks, note = choose_domain(namespaces)
+    except (DomainInUse, ValueError) as exc:
+        raise _BadStart(f"[hover_bringup] error: {exc}",
+                        EXIT_DOMAIN_IN_USE if isinstance(exc, DomainInUse) else EXIT_BAD_START) \
+            from None
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    if note:
+        say(note)
+    return locks
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parse_args(argv)
+    global _STOP
+    _STOP = install_stop_handlers()
+    config = find_config_dir()
+    params_file = args.params_file or config / "hover.yaml"
+    namespaces = [f"quad{i + 1}" for i in range(args.vehicles)] if args.vehicles > 1 else [args.namespace]
+    locks: list = []
+    try:
+        scenario, quad, gains, notes = _read_inputs(args, config, params_file)
+        _check_node_parameters(params_file, args.controller_params)
+        out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+        try:
+            check_out_dir(out_dir)
+        except OSError as exc:
+            raise _BadStart(f"[hover_bringup] error: output folder {out_dir} cannot be written: "
+                            f"{exc.strerror or exc}") from None
+        if not args.headless:
+            locks = _claim_domain(namespaces)
+    except _BadStart as exc:
+        print(exc.line, file=sys.stderr)
+        return exc.status
+    except KeyboardInterrupt:
+        say("interrupted; nothing was started")
+        return EXIT_INTERRUPTED
+    kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
+    for note in notes:
+        say(note)
+    say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
+    traces: dict[str, Trace] = {}
+    try:
+        for kind in kinds:
+            if args.headless:
+                traces[kind] = fly_headless(scenario, kind, quad, gains)
+            else:
+                for ns, tr in fly_ros(scenario, kind, args, params_file, out_dir, namespaces).items():
+                    traces[kind if len(namespaces) == 1 else f"{kind} {ns}"] = tr
+    except KeyboardInterrupt:
+        say("interrupted; all nodes stopped")
+        return EXIT_INTERRUPTED
+    except DomainInUse as exc:
+        print(f"[hover_bringup] error: {exc}", file=sys.stderr)
+        return EXIT_DOMAIN_IN_USE
+    finally:
+        for lock in locks:   # the domain is the mission's until its last flight has ended
+            lock.close()
+    metrics = {}
+    empty = [label for label, tr in traces.items() if len(tr.t_s) == 0]
+    if empty:  # e.g. every sample failsafe: nothing to report on
+        print(f"[hover_bringup] error: no controlled altitude sample was recorded for "
+              f"{', '.join(empty)}", file=sys.stderr)
+        return EXIT_CHILD_FAILED
+    for label, tr in traces.items():
+        write_csv(tr, out_dir / f"altitude-{label.replace(' ', '-').replace('/', '')}.csv")
+        metrics[label] = evaluate(tr, scenario)
+    print()
+    print(table(scenario, metrics, quad=quad))
+    print()
+    if args.plot:
+        from fuzzy_hover_control.mission.plots import plot_mission
+        png = plot_mission(traces, scenario, out_dir / f"{scenario.name}.png")
+        say(f"figure: {png}")
+    say(f"CSV traces in {out_dir}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,292 @@
+"""hover_tune: tune the fuzzy PD's sets on the nonlinear plant; robustness sweep.
+
+Tuning (differential evolution over the sets, cost in docs/tuning.md): one
+line per generation; Ctrl-C keeps the best so far (the YAML is written);
+the state is saved to a JSON checkpoint after every generation, and
+``--resume`` continues from it. The result is a ROS params file for
+controller_node (pass it as a second --params-file after config/hover.yaml).
+
+``--polish --start-from YAML`` refines a tuned set locally instead (a
+deterministic batched compass search in the tuning space; cost = the worst
+scenario's settling / bound plus heavy penalties for overshoot > 1 % and gust
+deviation > 0.5 m; one line per iteration; Ctrl-C keeps the best so far).
+
+``--robustness`` runs the Monte-Carlo sweep (mission/robustness.py) instead.
+
+Examples::
+
+    hover_tune --scenario hover_8m_gust --scenario step_1m --out config/fuzzy_pd_tuned.yaml
+    hover_tune --resume --out config/fuzzy_pd_tuned.yaml          # after Ctrl-C
+    hover_tune --polish --start-from config/fuzzy_pd_tuned.yaml --out runs/polished.yaml
+    hover_tune --robustness --draws 1000 --seed 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Optional
+
+from fuzzy_hover_control.mission import tuning
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission.headless import fly
+from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
+from fuzzy_hover_control.mission.scenario import load_scenario
+from fuzzy_hover_control.mission.tuning import scenario_cost
+
+EXIT_INTERRUPTED = 130
+
+
+def say(msg: str) -> None:
+    print(f"[hover_tune] {msg}", flush=True)
+
+
+def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(prog="hover_tune", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("Examples::")[1])
+    ap.add_argument("--scenario", action="append",
+                    help="scenario to tune on (repeat to sum costs; default: hover_8m_gust "
+                         "and step_1m)")
+    ap.add_argument("--out", type=Path, default=Path("config/fuzzy_pd_tuned.yaml"),
+                    help="parameter YAML to write (default: %(default)s)")
+    ap.add_argument("--checkpoint", type=Path,
+                    help="JSON checkpoint (default: <out>.checkpoint.json)")
+    ap.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
+    ap.add_argument("--popsize", type=int, default=tuning.TuneSettings.popsize,
+                    help=f"population = popsize x {len(tuning.SPACE)} (default: %(default)s)")
+    ap.add_argument("--generations", type=int, default=tuning.TuneSettings.generations,
+                    help="generations (default: %(default)s)")
+    ap.add_argument("--robust-draws", type=int, default=0,
+                    help="add the robustness term: fly this many fixed Monte-Carlo draws of "
+                         "the gust scenario per candidate (default: %(default)s = off)")
+    ap.add_argument("--start-from", type=Path,
+                    help="put this tuned YAML's sets into the initial population (its "
+                         "structure -- observer, feed-forward, rate filter -- is the base)")
+    st = ap.add_argument_group("structure every candidate flies with (beyond the paper; "
+                               "default: --start-from's, else the paper's)")
+    st.add_argument("--observer-bandwidth", type=float, metavar="RAD_S",
+                    help="observer_bandwidth_rad_s (0 = the paper's differentiated rate)")
+    st.add_argument("--disturbance-feedforward", choices=("true", "false"),
+                    help="disturbance_feedforward (needs an observer)")
+    st.add_argument("--authority-scheduling", choices=("true", "false"),
+                    help="authority_scheduling (needs an observer)")
+    ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
+    ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
+    pol = ap.add_argument_group("local refinement (--polish)")
+    pol.add_argument("--polish", action="store_true",
+                     help="refine --start-from locally (compass search, worst-scenario cost)")
+    pol.add_argument("--polish-iterations", type=int, default=tuning.PolishSettings.iterations,
+                     help="batches at most (default: %(default)s)")
+    pol.add_argument("--polish-step", type=float, default=tuning.PolishSettings.step,
+                     help="initial step as a fraction of each bound (default: %(default)s)")
+    pol.add_argument("--polish-overshoot", type=float,
+                     default=tuning.PolishWeights.overshoot_pct,
+                     help="overshoot limit of the polish cost [%%] (default: %(default)s)")
+    pol.add_argument("--polish-robust-draws", type=int, default=0,
+                     help="add the robustness term over this many fixed Monte-Carlo draws "
+                          "(default: %(default)s = off)")
+    rob = ap.add_argument_group("robustness (Monte-Carlo)")
+    rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
+    rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
+    rob.add_argument("--tuned", type=Path, help="tuned YAML to sweep (default: --out)")
+    rob.add_argument("--markdown", action="store_true", help="print Markdown tables")
+    ap.add_argument("--compare", action="store_true",
+                    help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
+                         "print the table and write docs/tuning_<scenario>.png")
+    args = ap.parse_args(argv)
+    if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0 \
+            or args.polish_robust_draws < 0:
+        ap.error("--popsize must be >= 1, --generations, --robust-draws and "
+                 "--polish-robust-draws >= 0")
+    if args.polish and args.start_from is None:
+        ap.error("--polish needs --start-from")
+    if args.polish_iterations < 0 or not args.polish_step > 0:
+        ap.error("--polish-iterations must be >= 0 and --polish-step > 0")
+    return args
+
+
+def _metrics_lines(params, scenarios, quad) -> list[str]:
+    """Headless.fly (the scalar loop) of the sets on each scenario, as text."""
+    out = []
+    for sc in scenarios:
+        tr = fly(sc, make_controller("fuzzy_pd", params, quad), quad)
+        _, d = scenario_cost(tr, sc, quad)
+        line = (f"{sc.name}: settling {d['settling_s']:.3f} s = {d['ratio']:.3f} x bound, "
+                f"overshoot {d['overshoot_pct']:.2f} %, ITAE {d['itae']:.3f}, "
+                f"saturation switches {d['switches']}")
+        if d["gust_m"] == d["gust_m"]:
+            line += f", gust deviation {d['gust_m']:.3f} m"
+        out.append(line)
+    return out
+
+
+def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
+    """Tuned vs paper-faithful vs baselines (headless.fly), table and figures."""
+    from fuzzy_hover_control.mission.headless import evaluate
+    from fuzzy_hover_control.mission.plots import plot_mission
+    from fuzzy_hover_control.mission.report import table
+    runs = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", {}),
+            "fuzzy_pd (tuned)": ("fuzzy_pd", load_preset(tuned_path)),
+            "pd (loop shaping)": ("pd", {}), "pid": ("pid", {})}
+    for sc in scenarios:
+        traces = {k: fly(sc, make_controller(kind, p, quad), quad) for k, (kind, p) in runs.items()}
+        metrics = {k: evaluate(tr, sc) for k, tr in traces.items()}
+        print(f"\n**{sc.name}**\n")
+        print(table(sc, metrics, quad=quad, markdown=True,
+                    paper_for={"fuzzy_pd (paper-faithful)": "fuzzy_pd"}))
+        shown = {k: traces[k] for k in ("fuzzy_pd (paper-faithful)", "fuzzy_pd (tuned)")}
+        png = plot_mission(shown, sc, docs / f"tuning_{sc.name}.png",
+                           title=f"{sc.name}: paper-faithful vs tuned fuzzy sets")
+        say(f"figure: {png}")
+    return 0
+
+
+def base_structure(args):
+    """FuzzyPDParams whose non-set fields every candidate flies with: those of
+    --start-from (else the defaults), overridden by the structure options.
+    Raises ValueError (naming the parameter) for an inconsistent structure."""
+    import dataclasses
+
+    from fuzzy_hover_control.flight.controllers import FuzzyPDParams
+    base = load_preset(args.start_from) if args.start_from is not None else FuzzyPDParams()
+    over = {}
+    if args.observer_bandwidth is not None:
+        over["observer_bandwidth_rad_s"] = args.observer_bandwidth
+    for opt in ("disturbance_feedforward", "authority_scheduling"):
+        if getattr(args, opt) is not None:
+            over[opt] = getattr(args, opt) == "true"
+    return dataclasses.replace(base, **over)
+
+
+def describe(base) -> str:
+    """The structure in words, for the log."""
+    if base.observer_bandwidth_rad_s <= 0.0:
+        return f"the paper's structure (rate filter {base.rate_cutoff_hz:g} Hz, nominal hover)"
+    return (f"observer {base.observer_bandwidth_rad_s:g} rad/s, disturbance feed-forward "
+            f"{'on' if base.disturbance_feedforward else 'off'}, authority scheduling "
+            f"{'on' if base.authority_scheduling else 'off'}")
+
+
+def run_polish(args, scenarios, names, quad, argv, base) -> int:
+    """--polish: local refinement of --start-from, written to --out."""
+    x0 = tuning.vector_from_params(load_preset(args.start_from))
+    settings = tuning.PolishSettings(step=args.polish_step, iterations=args.polish_iterations)
+    say(f"polishing {args.start_from} on {', '.join(names)}: compass search, step "
+        f"{settings.step:g} of each bound, at most {settings.iterations} iterations; "
+        f"{describe(base)}")
+    state: dict = {}
+    interrupted = False
+    t0 = time.perf_counter()
+    try:
+        tuning.polish(x0, scenarios, settings, quad, log=say, state=state, base=base,
+                      weights=tuning.PolishWeights(overshoot_pct=args.polish_overshoot,
+                                                   robust_draws=args.polish_robust_draws))
+    except KeyboardInterrupt:
+        interrupted = True
+        say(f"interrupted at iteration {state.get('iteration', 0)}: keeping the best so far")
+    if "x" not in state:
+        return EXIT_INTERRUPTED
+    params = tuning.params_from_vector(state["x"], base)
+    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
+                                                            else sys.argv[1:]))
+    how = (f"  (local polish of {args.start_from}: polish cost {state['cost']:.4f} after "
+           f"iteration {state['iteration']}/{settings.iterations}, {state['nfev']} sets flown"
+           f"{', interrupted' if interrupted else ''})")
+    return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
+                         "(headless loop, QuadSim at 2 ms); see", cmd, how, t0, interrupted)
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: Optional[list[str]] = None) -> int:
+    args = parse_args(argv)
+    # Ctrl-C and SIGTERM stop after keeping the best so far (also when started in the
+    # background, where a shell leaves SIGINT ignored).
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
+    config = find_config_dir()
+    quad = vehicle_params(args.params_file or config / "hover.yaml")
+    names = args.scenario or ["hover_8m_gust", "step_1m"]
+    try:
+        scenarios = [load_scenario(n, config / "scenarios") for n in names]
+    except (OSError, ValueError) as exc:
+        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        return 2
+    if args.duration is not None:
+        scenarios = [sc.with_duration(args.duration) for sc in scenarios]
+    if args.compare:
+        return compare(scenarios, args.tuned or args.out, quad, Path("docs"))
+    if args.robustness:
+        from fuzzy_hover_control.mission import robustness
+        tuned = args.tuned or args.out
+        print(robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned,
+                                quad=quad, markdown=args.markdown, log=say))
+        return 0
+
+    try:
+        base = base_structure(args)
+    except (OSError, ValueError) as exc:
+        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        return 2
+    if args.polish:
+        return run_polish(args, scenarios, names, quad, argv, base)
+
+    checkpoint = args.checkpoint or args.out.with_name(args.out.name + ".checkpoint.json")
+    x0 = None
+    if args.start_from is not None:
+        x0 = tuple(float(v) for v in tuning.vector_from_params(load_preset(args.start_from)))
+    settings = tuning.TuneSettings(seed=args.seed, popsize=args.popsize,
+                                   generations=args.generations, x0=x0)
+    weights = tuning.CostWeights(robust_draws=args.robust_draws)
+    tuner = tuning.Tuner(scenarios, settings, quad, weights=weights, checkpoint=checkpoint,
+                         log=say, base=base)
+    say(f"tuning on {', '.join(names)}: population {tuner.population_size}, "
+        f"{settings.generations} generations, seed {settings.seed}; {describe(base)}; "
+        f"checkpoint {checkpoint}")
+    interrupted = False
+    t0 = time.perf_counter()
+    try:
+        tuner.run(resume=args.resume)
+    except KeyboardInterrupt:
+        interrupted = True
+        say(f"interrupted at generation {tuner.generation}: keeping the best so far")
+    params = tuner.best_params
+    cmd = "hover_tune " + " ".join(shlex.quote(a) for a in (argv if argv is not None
+                                                            else sys.argv[1:]))
+    how = (f"  (cost {tuner.best_cost:.4f} after generation {tuner.generation}/"
+           f"{settings.generations}{', interrupted' if interrupted else ''})")
+    return _write_preset(args, params, scenarios, quad, "Fuzzy PD sets tuned on the nonlinear plant "
+                         "(headless loop, QuadSim at 2 ms) by differential evolution; see",
+                         cmd.replace(" --resume", ""), how, t0, interrupted)
+
+
+def _write_preset(args, params, scenarios, quad, what: str, cmd: str, how: str, t0: float,
+                  interrupted: bool) -> int:
+    """Write the preset YAML with a header that says how it was made and what it does."""
+    lines = _metrics_lines(params, scenarios, quad)
+    comments = [
+        what, "docs/tuning.md. Use as a second params file:",
+        "  controller_node --ros-args --params-file config/hover.yaml "
+        f"--params-file {args.out}",
+        f"Produced by: {cmd}", how,
+        "Verified with headless.fly (2 % band; bound = time-optimal climb under the rotor limits):",
+        *[f"  {ln}" for ln in lines],
+    ]
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(preset_text(params, comments))
+    for ln in lines:
+        say(ln)
+    say(f"wrote {args.out} ({time.perf_counter() - t0:.0f} s)")
+    return EXIT_INTERRUPTED if interrupted else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
