@@ -214,3 +214,12 @@ class NodeSpec:
         out = {group: self.build_group(group, values) for group in self.groups}
         self.check_names(list(values))
         return out
+
+
+def yaml_error_text(path: Any, exc: Exception) -> str:
+    """One line for a params or scenario file that is not valid YAML (a PyYAML
+    error's problem and position), the same wherever the file is read."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+    what = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    return f"params file {path} is not valid YAML: {what}{where}"

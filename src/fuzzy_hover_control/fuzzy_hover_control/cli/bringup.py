@@ -44,6 +44,7 @@ from fuzzy_hover_control.mission.registry import NODES
 from fuzzy_hover_control.mission.report import table
 from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 from quad_sim.ros.stop import install_stop_handlers
+from quad_sim.spec import yaml_error_text
 from quad_sim.vehicle import QuadParams
 
 EXIT_BAD_START = 2  # a bad option, file, folder or environment: one line, nothing started
@@ -501,6 +502,14 @@ def _read_inputs(args: argparse.Namespace, config: Path,
     return scenario, quad, gains, notes
 
 
+def _parses(path: Path) -> bool:
+    try:
+        yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return False
+    return True
+
+
 def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> None:
     """Each node's parameters checked as the node checks them at start-up, with
     its own line: the headless run flies nothing the nodes would refuse."""
@@ -511,7 +520,10 @@ def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> 
             node_config(paths, node)
         except OSError as exc:
             raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
-        except (ValueError, yaml.YAMLError) as exc:
+        except yaml.YAMLError as exc:  # the node's own line (quad_sim.ros.runner)
+            bad = next(p for p in paths if not _parses(p))
+            raise _BadStart(f"[{node}] configuration error: {yaml_error_text(bad, exc)}") from None
+        except ValueError as exc:
             raise _BadStart(f"[{node}] configuration error: {str(exc).strip()}".splitlines()[0]) \
                 from None
 

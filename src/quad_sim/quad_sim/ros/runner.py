@@ -9,7 +9,8 @@ ends at its next turn. So a node's ``close()`` still runs with a live context
 thrown into the middle of a message being taken (which rclpy's C++ layer
 reports as a RuntimeError instead of a KeyboardInterrupt). A :class:`ConfigError` raised while
 the node is built ends the process with status 2 and one line naming the
-problem, and so do DDS Security asked for on a middleware without it
+problem, and so do a params file that is missing or not YAML (checked before rcl
+parses it), DDS Security asked for on a middleware without it
 (:mod:`quad_sim.ros.security`) and an ``RCLError`` while the node is created;
 any other exception propagates (status 1 with a traceback).
 """
@@ -20,12 +21,14 @@ import sys
 from typing import Callable, Optional
 
 import rclpy
+import yaml
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from quad_sim.ros.params import ConfigError
+from quad_sim.spec import yaml_error_text
 from quad_sim.ros.security import security_problem
 from quad_sim.ros.stop import install_stop_handlers
 
@@ -33,11 +36,29 @@ EXIT_CONFIG_ERROR = 2
 _SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
 
 
+def params_file_problem(argv: list[str]) -> Optional[str]:
+    """Why a ``--params-file`` among the ROS arguments cannot be read as YAML, or None."""
+    files = [argv[i + 1] for i, a in enumerate(argv[:-1]) if a == "--params-file"]
+    for path in files:
+        try:
+            with open(path) as f:
+                yaml.safe_load(f)
+        except OSError as exc:
+            return f"params file {path}: {exc.strerror}"
+        except yaml.YAMLError as exc:
+            return yaml_error_text(path, exc)
+    return None
+
+
 def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] = None) -> int:
     """Build the node with ``factory`` and spin it until shutdown; returns the exit status."""
     problem = security_problem()
     if problem is not None:
         print(f"[{name}] error: {problem}", file=sys.stderr, flush=True)
+        return EXIT_CONFIG_ERROR
+    problem = params_file_problem(sys.argv if args is None else args)
+    if problem is not None:  # before rcl, whose parser would log its own lines first
+        print(f"[{name}] configuration error: {problem}", file=sys.stderr, flush=True)
         return EXIT_CONFIG_ERROR
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
