@@ -54,11 +54,38 @@ EXIT_INTERRUPTED = 130
 # controller's and the sim's topics, so no sample of the mission is missed;
 # the sim then holds t = 0 until the controller answers its first sample.
 _NODES = ("disturbance_node", "controller_node", "sim_node")
+_PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
 _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
+
+
+def find_executable(name: str) -> Optional[str]:
+    """Where ``ros2 run PACKAGE name`` finds it (the ament index), else on PATH.
+
+    After ``source install/setup.bash`` on a stock install the executables are
+    in ``install/<pkg>/lib/<pkg>`` and not on PATH; env.sh puts them there too.
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+    try:
+        path = Path(get_package_prefix(_PACKAGE_OF[name])) / "lib" / _PACKAGE_OF[name] / name
+    except PackageNotFoundError:
+        path = None
+    if path is not None and os.access(path, os.X_OK):
+        return str(path)
+    return shutil.which(name)
+
+
+def _check_recording(args: argparse.Namespace) -> None:
+    """--record without the mcap packages: refused before any node starts (ValueError)."""
+    if args.record is not None and not args.headless:
+        from fuzzy_hover_control.mission.recorder import mcap_missing
+        problem = mcap_missing()
+        if problem is not None:
+            raise ValueError(f"{problem} (or fly without --record)")
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
@@ -280,16 +307,17 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
         if mcap is not None:
-            cmd = [shutil.which("hover_record") or "hover_record", str(mcap),
+            cmd = [find_executable("hover_record") or "hover_record", str(mcap),
                    "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
             cmd += ["--clock"] if args.lockstep else []
             group.start("hover_record", cmd, env, echo=echo, may_finish=True)
             readers = 2
         for node in _NODES:
             for ns in namespaces:
-                exe = shutil.which(node)
+                exe = find_executable(node)
                 if exe is None:
-                    raise SystemExit(f"[hover_bringup] {node} is not on PATH: source env.sh first")
+                    raise SystemExit(f"[hover_bringup] {node} is neither in the ament index nor "
+                                     "on PATH: source install/setup.bash (or env.sh) first")
                 cmd = [exe, "--ros-args", "--params-file", str(params_file)]
                 if node == "controller_node":
                     for extra in args.controller_params:
@@ -452,6 +480,7 @@ def _read_inputs(args: argparse.Namespace, config: Path,
                              f"{full.gust.start_s:g} s: flying without the gust")
         quad = vehicle_params(params_file)
         gains = controller_gains(params_file, args.controller_params)
+        _check_recording(args)
     except OSError as exc:
         raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
     except (ValueError, yaml.YAMLError) as exc:
