@@ -43,6 +43,7 @@
     initial_z_m: 0.0
     initial_yaw_rad: 0.0
     start_on_first_command: false  # the bringup sets true: t = 0 is when control starts
+    start_recorders: 0             # the bringup sets 1 with --record: t = 0 waits for the recorder
     clock_decimation: 5            # realtime: /clock at 100 Hz
     odom_decimation: 10
     stats_period_s: 10.0

@@ -111,7 +111,7 @@ def test_topic_list_type_info(graph):
                               "Node name: sim_node\nNode namespace: /\n"
                               "Topic type: hover_msgs/msg/Altitude\n")
     assert "Endpoint type: PUBLISHER\n" in verbose and "Endpoint type: SUBSCRIPTION\n" in verbose
-    assert "  Reliability: RELIABLE\n" in verbose and "  Durability: TRANSIENT_LOCAL\n" in verbose
+    assert "  Reliability: RELIABLE\n" in verbose and "  Durability: VOLATILE\n" in verbose
 
 
 def test_topic_unknown_and_bad_type(graph):

@@ -55,6 +55,11 @@ class SimSettings:
     start_on_first_command: bool = param(False, unit="-", doc="hold sim time at 0 (the sample "
                                          "re-sent every 0.1 s) until the first valid command "
                                          "arrives; lockstep always does")
+    start_recorders: int = param(0, unit="", doc="while sim time is held at 0: also wait until this "
+                                 "many recorders read the streams (pose and odom have that many "
+                                 "matched readers, altitude one more: the controller); the sample "
+                                 "is sent again once they have. The bringup sets it with --record",
+                                 low=0, high=100)
     end_time_s: float = param(0.0, unit="s", doc="stop stepping at this sim time (the last sample "
                               "answered, the state held): readers catch up; 0 = run until stopped",
                               low=0.0, high=1e7)
@@ -77,6 +82,7 @@ class SimSettings:
 #: start-up (a runtime change is refused rather than ignored).
 SIM_NODE = NodeSpec("sim_node", {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
                     read_only=("time_mode", "rate_hz", "clock_decimation", "start_on_first_command",
+                               "start_recorders",
                                "initial_x_m", "initial_y_m", "initial_z_m", "initial_yaw_rad"))
 
 

@@ -138,7 +138,8 @@ def say(msg: str) -> None:
 
 
 # ---------------------------------------------------------------- parameters
-def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
+def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool,
+                   recorders: int = 0) -> dict:
     """The parameters (section -> {name: value}) the scenario and options add on top of hover.yaml."""
     g = scenario.gust
     out: dict[str, dict] = {"/**": {"use_sim_time": True}}
@@ -152,6 +153,9 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             # one the wind is zero throughout, and the extra round trip costs a third of the speed.
             "lockstep_wait_for_wind": bool(lockstep and g is not None),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
+            # and, with --record, once the recorder reads the streams: the publishers keep
+            # no history for a late joiner (quad_sim.ros.topics), so it must be there first
+            "start_recorders": recorders,
             "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}
         ctl: dict[str, Any] = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
@@ -263,7 +267,8 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     from fuzzy_hover_control.mission.recorder import RunMonitor
 
     overrides = out_dir / f"params-{kind}.yaml"
-    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep)))
+    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep,
+                                                         recorders=int(args.record is not None))))
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env["PYTHONUNBUFFERED"] = "1"

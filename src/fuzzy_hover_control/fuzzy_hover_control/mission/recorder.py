@@ -37,7 +37,7 @@ VEHICLE_TOPICS = (
     (topics.ODOM, Odometry, topics.RECORD_QOS),
     (topics.MOTOR_SPEEDS, MotorSpeeds, topics.RECORD_QOS),
     (topics.CONTROLLER_STATE, ControllerState, topics.RECORD_QOS),
-    (topics.WIND, Vector3Stamped, topics.RECORD_QOS),  # depth 2000 reader: no sample lost
+    (topics.WIND, Vector3Stamped, topics.RECORD_LATCHED_QOS),  # the latched value too
     (topics.ALTITUDE_SETPOINT, Float64, None),  # None: latched and plain publishers (subscribe_input)
 )
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
@@ -235,7 +235,7 @@ class RunMonitor(Node):
             self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
                                      functools.partial(self._on_state, ns), topics.RECORD_QOS)
             self.create_subscription(Vector3Stamped, base + topics.WIND,
-                                     functools.partial(self._on_wind, ns), topics.RECORD_QOS)
+                                     functools.partial(self._on_wind, ns), topics.RECORD_LATCHED_QOS)
 
     def _on_wind(self, ns: str, m: Vector3Stamped) -> None:
         self.wind[ns].append(wind_sample(m))

@@ -8,23 +8,31 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                        ReliabilityPolicy)
 
 # Streams produced at the sim rate (pose, altitude, odom) and the command
-# answering each sample. Reliable, so lockstep never loses a step and a count of
-# messages is meaningful; KEEP_LAST, so a slow reader never blocks the sim.
+# answering each sample (motor_speeds, controller_state). Reliable, so lockstep
+# never loses a step and a count of messages is meaningful; KEEP_LAST, so a slow
+# reader never blocks the sim; VOLATILE: a stream's value is its present.
 #
-# STREAM_PUB_QOS (publishers) keeps 4 s of history at 500 Hz (about 1.5 MB a
-# vehicle, mostly odom) for readers that fall behind, and offers it to late
-# joiners (TRANSIENT_LOCAL). Live consumers (the controller, the sim, a test)
-# read with STREAM_QOS, VOLATILE: they never get old samples. Recorders read
-# with RECORD_QOS and receive the history too, so a recorder that matched the
-# controller a moment after its first command still has every sample.
+# Publishers and readers keep 4 s at 500 Hz (KEEP_LAST 2000): a reader that falls
+# behind (a test's listener on a loaded machine) catches up from the writer's
+# history instead of losing samples. The publishers are VOLATILE: they offer no
+# history to late joiners. (Transient local made `ros2 topic echo`, which adapts
+# to the publisher, replay 4 s of the past; publish cost was the same, see
+# bench/README.md.) A recorder's completeness comes from the start order: the
+# bringup starts it first, and the sim holds t = 0 until its streams have
+# matched ``start_recorders`` recorders (quad_sim.runtime.SimSettings).
 _STREAM_DEPTH = 2000
 STREAM_PUB_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
                             reliability=ReliabilityPolicy.RELIABLE,
-                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
+                            durability=DurabilityPolicy.VOLATILE)
 STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
-RECORD_QOS = STREAM_PUB_QOS
+RECORD_QOS = STREAM_QOS
+# The recorder's and the monitor's wind reader: transient local, so the latched
+# wind that the disturbance node published before they matched is recorded too.
+RECORD_LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=_STREAM_DEPTH,
+                                reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # Slow state whose latest value matters to late joiners (setpoint, wind):
 # published latched, like a parameter.
