@@ -34,6 +34,10 @@ from quad_sim.ros.runner import main_for
 
 
 class ControllerNode(Node):
+    # Not spun by the EventsExecutor (quad_sim.ros.runner): rclpy 7.1's fails with
+    # 'SystemError: null argument to internal routine' on the setpoint readers, whose
+    # callback takes the MessageInfo (quad_sim.ros.inputs.subscribe_input).
+    FAST_EXECUTOR = False
     sup: AltitudeSupervisor   # made by _build()
 
     def __init__(self) -> None:
@@ -43,6 +47,11 @@ class ControllerNode(Node):
         self._cmd_pub = self.create_publisher(MotorSpeeds, topics.MOTOR_SPEEDS, topics.STREAM_PUB_QOS)
         self._state_pub = self.create_publisher(ControllerState, topics.CONTROLLER_STATE,
                                                 topics.STREAM_PUB_QOS)
+        # Made once, filled per answer (publish serializes at once, so reuse is safe).
+        self._cmd = MotorSpeeds()
+        self._cmd.header.frame_id = topics.BODY_FRAME
+        self._state = ControllerState()
+        self._state.header.frame_id = topics.WORLD_FRAME
         self._altitude_watch = PublisherWatch(self, topics.ALTITUDE, self._on_altitude_publishers)
         self.create_subscription(Altitude, topics.ALTITUDE, self._on_altitude, topics.STREAM_QOS,
                                  event_callbacks=self._altitude_watch.callbacks)
@@ -124,25 +133,25 @@ class ControllerNode(Node):
                 self.get_logger().warning(f"mode failsafe: {d.reason}")
             else:
                 self.get_logger().info(f"mode {d.mode}: {d.reason}")
-        out = d.output
-        cmd = MotorSpeeds()
+        cmd = self._cmd
         cmd.header.stamp = stamp
-        cmd.header.frame_id = topics.BODY_FRAME
-        cmd.rotor_speeds_rad_s = [out.rotor_speed_rad_s] * 4
+        cmd.rotor_speeds_rad_s.fill(d.output.rotor_speed_rad_s)  # float64[4]: a numpy array
         self._cmd_pub.publish(cmd)
         if self.sup.settings.publish_state:
-            self._state_pub.publish(state_message(d, stamp, self.sup))
+            self._state_pub.publish(state_message(d, stamp, self.sup, self._state))
 
     def close(self) -> None:
         self.get_logger().info(f"stopped in mode {self.sup.mode}")
 
 
-def state_message(d: Decision, stamp, sup: AltitudeSupervisor) -> ControllerState:
-    """The ControllerState message of one decision."""
+def state_message(d: Decision, stamp, sup: AltitudeSupervisor,
+                  m: Optional[ControllerState] = None) -> ControllerState:
+    """The ControllerState message of one decision (filled into ``m`` if given)."""
     out = d.output
-    m = ControllerState()
+    if m is None:
+        m = ControllerState()
+        m.header.frame_id = topics.WORLD_FRAME
     m.header.stamp = stamp
-    m.header.frame_id = topics.WORLD_FRAME
     m.controller = sup.settings.controller
     m.mode = d.mode
     m.setpoint_m = sup.setpoint_m

@@ -46,7 +46,7 @@ from quad_sim.physics.frames import rotate_world_to_body
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.runtime import SIM_NODE, AnswerWait, CommandGate, PeriodStats, SimSettings, WindGate
 from quad_sim.ros import topics
-from quad_sim.ros.convert import ns_to_stamp, stamp_to_ns
+from quad_sim.ros.convert import stamp_to_ns
 from quad_sim.ros.inputs import PublisherWatch
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
@@ -57,6 +57,7 @@ _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input
 
 
 class SimNode(Node):
+    FAST_EXECUTOR = True  # spun by rclpy's EventsExecutor (quad_sim.ros.runner)
     def __init__(self) -> None:
         super().__init__("sim_node")
         self.params = SpecParameters(self, SIM_NODE, on_change=self._on_params)
@@ -76,6 +77,8 @@ class SimNode(Node):
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
         self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
         self._commanders = 0  # publishers of motor_speeds last warned about
+        self._make_messages()
+        self._zero_seen = False  # sample 0 went out with every recorder matched (start_recorders)
         self._command_watch = PublisherWatch(self, topics.MOTOR_SPEEDS, self._on_command_publishers)
         self.create_subscription(MotorSpeeds, topics.MOTOR_SPEEDS, self._on_command, topics.STREAM_QOS,
                                  event_callbacks=self._command_watch.callbacks)
@@ -157,7 +160,7 @@ class SimNode(Node):
 
     # --------------------------------------------------------------- lockstep
     def _send_sample(self, new: bool) -> None:
-        self._pending_ns = self._publish_sample(self._k)
+        self._pending_ns = self._publish_sample(self._k) if self._k else self._publish_zero()
         self._wait.sent(time.monotonic(), self._k, new)
 
     def _lockstep_step(self, forced: bool = False) -> None:
@@ -180,6 +183,10 @@ class SimNode(Node):
     def _on_lockstep_timer(self) -> None:
         """Re-send an unanswered sample; after lockstep_timeout_s step without its answer."""
         if self._ended:
+            return
+        if self._k == 0 and not self._zero_seen and self._recorders_matched():
+            self._send_sample(new=False)  # the recorders get sample 0 too, then the step
+            self._lockstep_step()
             return
         action = self._wait.poll(time.monotonic())
         self._report(action)
@@ -241,9 +248,11 @@ class SimNode(Node):
         """Real time with start_on_first_command: publish sample 0 and wait
         for its command, sending it again as :class:`AnswerWait` says; its
         stamp, or None when stopping."""
-        stamp_ns = self._publish_sample(0)
+        stamp_ns = self._publish_zero()
         self._wait.sent(time.monotonic(), 0, new=True)
         while not self._stop.is_set():
+            if not self._zero_seen and self._recorders_matched():
+                self._publish_zero()
             if self._have_inputs_for(stamp_ns):
                 return stamp_ns
             self._inputs_arrived.wait(max(0.0, self._wait.next_resend_s - time.monotonic()))
@@ -253,14 +262,31 @@ class SimNode(Node):
             action = self._wait.poll(time.monotonic())
             self._report(action)
             if action.resend:
-                self._publish_sample(0)
+                self._publish_zero()
                 self._wait.sent(time.monotonic(), 0, new=False)
         return None
 
     def _have_inputs_for(self, stamp_ns: int) -> bool:
         if not self._gate.has_answer(stamp_ns):
             return False
+        if self._k_is_zero_stamp(stamp_ns) and not self._zero_seen:
+            return False  # a recorder has not seen sample 0 yet
         return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
+
+    def _k_is_zero_stamp(self, stamp_ns: int) -> bool:
+        return stamp_ns == self._zero_stamp_ns
+
+    def _recorders_matched(self) -> bool:
+        """start_recorders readers on pose and odom, one more on altitude (the controller)."""
+        n = self.settings.start_recorders
+        return n == 0 or (self._pose_pub.get_subscription_count() >= n
+                          and self._odom_pub.get_subscription_count() >= n
+                          and self._alt_pub.get_subscription_count() >= n + 1)
+
+    def _publish_zero(self) -> int:
+        """Publish sample 0 (held at t = 0), noting whether every recorder has matched."""
+        self._zero_seen = self._recorders_matched()  # before: a reader matched then gets it
+        return self._publish_sample(0)
 
     def _reached_end(self) -> bool:
         """True once ``end_time_s`` is reached (logged once): no more steps."""
@@ -291,41 +317,50 @@ class SimNode(Node):
         self.context.try_shutdown()
 
     # ---------------------------------------------------------------- publish
+    def _make_messages(self) -> None:
+        """The messages of a step, made once: each step sets their numbers and stamp
+        (publish serializes at once, so reuse is safe; building them cost about as much
+        as publishing). Fields that never change are set here."""
+        self._zero_stamp_ns = int(round(self.sim.time_s * 1e9))
+        self._clock_msg = Clock()
+        self._pose_msg = PoseStamped()
+        self._pose_msg.header.frame_id = topics.WORLD_FRAME
+        self._alt_msg = Altitude()
+        self._alt_msg.header = self._pose_msg.header
+        self._odom_msg = Odometry()
+        self._odom_msg.header = self._pose_msg.header
+        self._odom_msg.child_frame_id = topics.BODY_FRAME
+        self._odom_msg.pose.pose = self._pose_msg.pose
+
     def _publish_sample(self, k: int) -> int:
         """Publish the state after k steps; returns its stamp [ns]."""
         sim = self.sim
         stamp_ns = int(round(sim.time_s * 1e9))
-        stamp = ns_to_stamp(stamp_ns)
+        pose = self._pose_msg
+        stamp = pose.header.stamp  # shared by the pose, altitude and odom headers
+        stamp.sec, stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         if k % self._clock_every == 0:
-            self._clock_pub.publish(Clock(clock=stamp))
-        x, y, z = sim.position_enu_m
-        qx, qy, qz, qw = sim.orientation_enu_xyzw
-
-        pose = PoseStamped()
-        pose.header.stamp = stamp
-        pose.header.frame_id = topics.WORLD_FRAME
+            clock = self._clock_msg.clock
+            clock.sec, clock.nanosec = stamp.sec, stamp.nanosec
+            self._clock_pub.publish(self._clock_msg)
         p, q = pose.pose.position, pose.pose.orientation
-        p.x, p.y, p.z = x, y, z
+        p.x, p.y, p.z = sim.position_enu_m
+        qx, qy, qz, qw = sim.orientation_enu_xyzw
         q.x, q.y, q.z, q.w = qx, qy, qz, qw
         self._pose_pub.publish(pose)
 
-        alt = Altitude()
-        alt.header = pose.header
+        alt = self._alt_msg
         alt.altitude_m = sim.altitude_m
         alt.vertical_velocity_m_s = sim.vertical_velocity_m_s
         self._alt_pub.publish(alt)
 
         if k % self.settings.odom_decimation == 0:
-            odom = Odometry()
-            odom.header = pose.header
-            odom.child_frame_id = topics.BODY_FRAME
-            odom.pose.pose = pose.pose
-            tw = odom.twist.twist
+            tw = self._odom_msg.twist.twist
             # Odometry twist is in the child (body FLU) frame.
             tw.linear.x, tw.linear.y, tw.linear.z = rotate_world_to_body(sim.velocity_enu_m_s,
                                                                          (qx, qy, qz, qw))
             tw.angular.x, tw.angular.y, tw.angular.z = sim.body_rates_flu_rad_s
-            self._odom_pub.publish(odom)
+            self._odom_pub.publish(self._odom_msg)
         return stamp_ns
 
     def close(self) -> None:

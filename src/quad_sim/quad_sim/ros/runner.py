@@ -12,10 +12,19 @@ the node is built ends the process with status 2 and one line naming the
 problem, and so do DDS Security asked for on a middleware without it
 (:mod:`quad_sim.ros.security`) and an ``RCLError`` while the node is created;
 any other exception propagates (status 1 with a traceback).
+
+The executor: a node class that sets ``FAST_EXECUTOR = True`` (sim_node and
+controller_node, the 500 Hz path) is spun by rclpy's EventsExecutor
+(``rclpy.experimental``, C++ event queue): a message taken through it costs
+about a third of the SingleThreadedExecutor's, which rebuilds its wait set
+(every subscription, timer, parameter service and event handler of the node)
+on each turn (bench/README.md, "rclpy's floor"). ``HOVER_EXECUTOR=single`` or
+``events`` in the environment chooses for every node (benchmarks compare them).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Callable, Optional
 
@@ -30,6 +39,7 @@ from quad_sim.ros.security import security_problem
 from quad_sim.ros.stop import install_stop_handlers
 
 EXIT_CONFIG_ERROR = 2
+EXECUTORS = ("single", "events")
 _SPIN_PERIOD_S = 0.1  # the executor wakes at least this often to notice signals [s]
 
 
@@ -49,7 +59,7 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
     status = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = make_executor(executor_kind(node))
         executor.add_node(node)
         while rclpy.ok() and not stop.is_set():
             executor.spin_once(timeout_sec=_SPIN_PERIOD_S)
@@ -73,6 +83,21 @@ def run_node(factory: Callable[[], Node], name: str, args: Optional[list[str]] =
             node.destroy_node()
         rclpy.try_shutdown()
     return status
+
+
+def executor_kind(node: Node) -> str:
+    """'events' or 'single': HOVER_EXECUTOR if set, else what the node's class asks for."""
+    kind = os.environ.get("HOVER_EXECUTOR", "").strip()
+    if kind in EXECUTORS:
+        return kind
+    return "events" if getattr(node, "FAST_EXECUTOR", False) else "single"
+
+
+def make_executor(kind: str):
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    return SingleThreadedExecutor()
 
 
 def main_for(factory: Callable[[], Node], name: str) -> Callable[..., None]:
