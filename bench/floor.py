@@ -10,6 +10,12 @@
   answer back, round trips per second. At 500 Hz that is lockstep's floor
   (one sample out, one command back per step): ``floor_rtf = rt_per_s / 500``.
 
+Take and ping-pong are measured with both executors, rclpy's default
+SingleThreadedExecutor (``single``: the floor the issue names, and the one
+node figures are divided by) and rclpy.experimental's EventsExecutor
+(``events``, what sim_node and controller_node spin with; the ping-pong's
+echo peer then uses it too).
+
 Alone: ``bash tools/with_env.sh python bench/floor.py`` -> bench/floor.json.
 """
 
@@ -45,15 +51,19 @@ def _types():
 
 
 # ------------------------------------------------------------------ peers
-def peer_main(role: str, topic: str, n: int) -> int:
+def _executor(kind: str):
+    from quad_sim.ros.runner import make_executor
+    return make_executor(kind)
+
+
+def peer_main(role: str, topic: str, n: int, kind: str = "single") -> int:
     """The second process: 'echo' answers each ping, 'sink' reads, 'source' sends n messages."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from hover_msgs.msg import Altitude
     from quad_sim.ros import topics as t
     rclpy.init()
     node = rclpy.create_node(f"floor_{role}")
-    ex = SingleThreadedExecutor()
+    ex = _executor(kind)
     ex.add_node(node)
     try:
         if role == "echo":
@@ -93,8 +103,8 @@ def _reader_qos(qos):
                       durability=DurabilityPolicy.VOLATILE)
 
 
-def _start_peer(role: str, topic: str, env: dict, n: int = 0) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, __file__, "--peer", role, topic, str(n)], env=env,
+def _start_peer(role: str, topic: str, env: dict, n: int = 0, kind: str = "single") -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, __file__, "--peer", role, topic, str(n), kind], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
@@ -195,11 +205,11 @@ def measure_take(node, executor, env: dict, n: int) -> dict:
             "wall_s": round(time.perf_counter() - w0, 2)}
 
 
-def measure_pingpong(node, executor, env: dict, seconds: float) -> dict:
+def measure_pingpong(node, executor, env: dict, seconds: float, kind: str = "single") -> dict:
     """Round trips per second, reliable volatile depth 10, two processes, one message in flight."""
     from hover_msgs.msg import Altitude
     from quad_sim.ros import topics as t
-    echo = _start_peer("echo", "floor_ping", env)
+    echo = _start_peer("echo", "floor_ping", env, kind=kind)
     back = [0]
 
     def cb(_m):
@@ -242,36 +252,46 @@ def measure_pingpong(node, executor, env: dict, seconds: float) -> dict:
 
 def run(quick: bool = False) -> dict:
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     with Domain() as dom:
         env = dict(os.environ, **dom.env())
         os.environ.update(dom.env())
         rclpy.init()
-        node = rclpy.create_node("floor_bench")
-        ex = SingleThreadedExecutor()
-        ex.add_node(node)
+        out: dict = {"take": {}, "pingpong": {}}
         try:
+            node = rclpy.create_node("floor_bench")
             sink = _start_peer("sink", "floor", env)
             try:
-                publish = measure_publish(node, 300 if quick else 1000)
+                out["publish_us"] = measure_publish(node, 300 if quick else 1000)
             finally:
                 _stop(sink)
-            take = measure_take(node, ex, env, 2000 if quick else 6000)
-            pings = [measure_pingpong(node, ex, env, 3.0 if quick else 5.0) for _ in range(2)]
+                node.destroy_node()
+            for _ in range(2):  # alternated, so both see the same load
+                for kind in ("single", "events"):
+                    node = rclpy.create_node("floor_bench")
+                    ex = _executor(kind)
+                    ex.add_node(node)
+                    try:
+                        out["take"].setdefault(kind, []).append(
+                            measure_take(node, ex, env, 1500 if quick else 4000))
+                        out["pingpong"].setdefault(kind, []).append(
+                            measure_pingpong(node, ex, env, 3.0 if quick else 5.0, kind))
+                    finally:
+                        ex.shutdown()
+                        node.destroy_node()
         finally:
-            ex.shutdown()
-            node.destroy_node()
             rclpy.try_shutdown()
-    best = max(pings, key=lambda p: p["round_trips_per_s"])
-    return {"publish_us": publish, "construct_us": measure_construct(5000), "take": take,
-            "pingpong": pings, "pingpong_best": best,
-            "lockstep_floor_rtf_500hz": best["lockstep_floor_rtf_500hz"],
-            "load_avg": os.getloadavg()}
+    out["construct_us"] = measure_construct(5000)
+    out["take_best_us"] = {k: min(x["cpu_us_per_take"] for x in v) for k, v in out["take"].items()}
+    out["pingpong_best"] = {k: max(v, key=lambda p: p["round_trips_per_s"]) for k, v in out["pingpong"].items()}
+    out["lockstep_floor_rtf_500hz"] = out["pingpong_best"]["single"]["lockstep_floor_rtf_500hz"]
+    out["lockstep_floor_rtf_500hz_events"] = out["pingpong_best"]["events"]["lockstep_floor_rtf_500hz"]
+    out["load_avg"] = os.getloadavg()
+    return out
 
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--peer":
-        sys.exit(peer_main(sys.argv[2], sys.argv[3], int(sys.argv[4])))
+        sys.exit(peer_main(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]))
     res = run("--quick" in sys.argv)
     (HERE / "floor.json").write_text(json.dumps(res, indent=1))
     print(json.dumps(res, indent=1))

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from common import BENCH, add_peers_to_path, log, machine  # noqa: E402
 
 TARGETS = {"rate_tol": 0.002, "p99_ms": 2.5, "latency_p99_ms": 2.0, "headless_rtf": 100.0,
-           "vs_rotorpy": 50.0, "lockstep_rtf": 3.0, "vs_skfuzzy": 50.0, "scale_tol": 0.005}
+           "vs_rotorpy": 50.0, "lockstep_rtf": 3.0, "lockstep_vs_floor": 0.8, "node_cpu_pct": 25.0, "vs_skfuzzy": 50.0, "scale_tol": 0.005}
 
 
 def _step(results: dict, key: str, fn, *a, **kw) -> None:
@@ -43,7 +43,7 @@ def _step(results: dict, key: str, fn, *a, **kw) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
-    ap.add_argument("--only", nargs="*", help="sections to run (nodes cli headless lockstep fuzzy scale growth)")
+    ap.add_argument("--only", nargs="*", help="sections to run (floor nodes cli headless lockstep fuzzy scale growth)")
     ap.add_argument("--md-only", action="store_true",
                     help="rebuild results.md from results.json (and soak.json) without running")
     ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
@@ -67,9 +67,11 @@ def main(argv=None) -> int:
         results["rerun_sections"] = {"sections": args.only, "date": results["date"],
                                      "machine": results["machine"]}
         results["date"], results["machine"] = old["date"], old["machine"]
-    want = set(args.only or ["nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth"])
+    want = set(args.only or ["floor", "nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth"])
     t0 = time.monotonic()
-    import ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
+    import floor, ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
+    if "floor" in want:
+        _step(results, "floor", floor.run, q)
     if "nodes" in want:
         _step(results, "nodes", ros_nodes.run, *((8.0, 6.0) if q else (20.0, 12.0)))
     if "cli" in want:
@@ -136,6 +138,47 @@ def _cli_rows(c: dict) -> list:
              f"{f(h['hz_last_rate'], 1)} Hz, {f(h['hz_cpu_pct'], 0)} %", "", "")]
 
 
+def _vs_floor(lk: dict, fl: dict):
+    floor_rtf = fl.get("lockstep_floor_rtf_500hz")
+    best = lk.get("rtf_loop_best")
+    return best / floor_rtf if best and floor_rtf else None
+
+
+def _floor_rows(fl: dict) -> list:
+    """rclpy's own costs on this machine in this run (bench/floor.py)."""
+    pub = fl["publish_us"]
+    prof = "; ".join(f"{name.replace('_QOS', '').lower()} {v['Altitude']['cpu_p50']:.0f} / "
+                     f"{v['PoseStamped']['cpu_p50']:.0f} / {v['Odometry']['cpu_p50']:.0f}"
+                     for name, v in pub.items())
+    tk, pp = fl["take_best_us"], fl["pingpong_best"]
+    return [("0 rclpy floor", "CPU per publish, paced at 1 kHz, one reader (Altitude / PoseStamped / "
+             "Odometry, us), per QoS profile", prof, "", ""),
+            ("", "CPU per message taken through the executor (process, DDS threads included)",
+             f"SingleThreadedExecutor {tk['single']:.0f} us; EventsExecutor {tk['events']:.0f} us", "", ""),
+            ("", "two-process ping-pong, reliable: round trips/s (lockstep floor at 500 Hz)",
+             f"single {pp['single']['round_trips_per_s']:.0f} ({pp['single']['lockstep_floor_rtf_500hz']:.2f}x); "
+             f"events {pp['events']['round_trips_per_s']:.0f} ({pp['events']['lockstep_floor_rtf_500hz']:.2f}x)",
+             "", "")]
+
+
+def _per_step_vs_floor(n: dict, fl: dict) -> str:
+    """Each node's CPU per 500 Hz step as a ratio to the floor's cost of its step's work."""
+    if "pingpong_best" not in fl:
+        return ""
+    pub = fl["publish_us"]["STREAM_PUB_QOS"]
+    take = fl["take_best_us"]["events"]
+    clock = fl["publish_us"]["CLOCK_QOS"]["Altitude"]["cpu_p50"]
+    # sim: pose + altitude + odom/10 + /clock/5 out, one command in; controller: one altitude
+    # and one /clock in 5, motor_speeds + controller_state out
+    sim = (pub["PoseStamped"]["cpu_p50"] + pub["Altitude"]["cpu_p50"] + pub["Odometry"]["cpu_p50"] / 10
+           + clock / 5 + take)
+    ctl = pub["MotorSpeeds"]["cpu_p50"] + pub["Altitude"]["cpu_p50"] + take * 1.2
+    us = {k: n["cpu_pct_a"][k] / 100 / 500 * 1e6 for k in ("sim_node", "controller_node")}
+    return (f"; per step {us['sim_node']:.0f} / {us['controller_node']:.0f} us = "
+            f"{us['sim_node'] / sim:.2f} / {us['controller_node'] / ctl:.2f} x rclpy's floor for the "
+            f"same publishes and takes ({sim:.0f} / {ctl:.0f} us)")
+
+
 def markdown(r: dict) -> str:
     m, T = r["machine"], r["targets"]
     L = [f"# Benchmarks ({r['mode']} run)", "",
@@ -145,6 +188,9 @@ def markdown(r: dict) -> str:
          "same run are the numbers to quote).", "",
          f"Reproduce: `{r['command']}` (or `{r['make']}`); sections took {sum((r.get('section_wall_s') or {}).values()):.0f} s in all.", ""]
     rows = []  # (item, measure, value, target, verdict)
+    fl = r.get("floor", {})
+    if "pingpong_best" in fl:
+        rows += _floor_rows(fl)
     n = r.get("nodes", {})
     if "timing_a" in n:
         ta, tb, lat = n["timing_a"], n["timing_b"], n["latency_ms"]
@@ -160,7 +206,9 @@ def markdown(r: dict) -> str:
                   "p99 <= 2.5 ms", ok(ta.get("p99_ms_worst", 99) <= T["p99_ms"])),
                  ("", "CPU share of one core: sim / controller / disturbance",
                   " / ".join(f"{n['cpu_pct_a'][k]:.1f} %" for k in ("sim_node", "controller_node",
-                                                                     "disturbance_node")), "", ""),
+                                                                     "disturbance_node"))
+                  + _per_step_vs_floor(n, fl), "sim, controller <= 25 %",
+                  ok(max(n["cpu_pct_a"]["sim_node"], n["cpu_pct_a"]["controller_node"]) <= T["node_cpu_pct"])),
                  ("", "same, with the latency listener",
                   f"p99 {f(tb.get('p99_ms_worst'), 3)} ms, max {f(tb.get('max_ms'), 1)} ms, missed "
                   f"{tb.get('missed')}", "", ""),
@@ -195,6 +243,10 @@ def markdown(r: dict) -> str:
                   f"sim loop {f(a.get('rtf_loop'))}x / {f(b.get('rtf_loop'))}x; whole command "
                   f"{f(a['rtf_total'])}x / {f(b['rtf_total'])}x", ">= 3x",
                   ok((lk.get("rtf_loop_best") or 0) >= T["lockstep_rtf"])),
+                 ("", "best sim loop / ping-pong floor of this run (floor section)",
+                  f"{f(_vs_floor(lk, fl))} (floor {f(fl.get('lockstep_floor_rtf_500hz'))}x; EventsExecutor "
+                  f"floor {f(fl.get('lockstep_floor_rtf_500hz_events'))}x)", ">= 0.8",
+                  ok((_vs_floor(lk, fl) or 0) >= T["lockstep_vs_floor"])),
                  ("", "two runs' CSV traces",
                   f"byte-identical: {f(rep.get('bytes_identical'))}; rows {rep.get('rows')} of "
                   f"{rep.get('expected_rows')}; identical on the {rep.get('common_rows')} common stamps: "
