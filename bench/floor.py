@@ -282,7 +282,8 @@ def run(quick: bool = False) -> dict:
             rclpy.try_shutdown()
     out["construct_us"] = measure_construct(5000)
     out["take_best_us"] = {k: min(x["cpu_us_per_take"] for x in v) for k, v in out["take"].items()}
-    out["pingpong_best"] = {k: max(v, key=lambda p: p["round_trips_per_s"]) for k, v in out["pingpong"].items()}
+    out["pingpong_best"] = {k: max(v, key=lambda p: p["round_trips_per_s"])
+                            for k, v in out["pingpong"].items()}
     out["lockstep_floor_rtf_500hz"] = out["pingpong_best"]["single"]["lockstep_floor_rtf_500hz"]
     out["lockstep_floor_rtf_500hz_events"] = out["pingpong_best"]["events"]["lockstep_floor_rtf_500hz"]
     out["load_avg"] = os.getloadavg()

@@ -334,7 +334,8 @@ def markdown(r: dict) -> str:
         L += ["### Sections that failed", ""] + [f"- {k}: `{r[k]['error']}`" for k in errs] + [""]
     if "rerun_sections" in r:
         rr = r["rerun_sections"]
-        L += [f"Sections {', '.join(rr['sections'])} were re-run on {rr['date']} (load average "
+        L += [f"Sections {', '.join(rr['sections'])} were re-run on {rr['date']} on "
+              f"{rr['machine']['nproc']} CPUs, {rr['machine']['cpu_model']} (load average "
               f"{', '.join(f'{x:.2f}' for x in rr['machine']['load_avg_at_start'])}); ratios within each "
               "section are from one run.", ""]
     L += ["Method notes: bench/README.md. Raw numbers: bench/results.json.", ""]
