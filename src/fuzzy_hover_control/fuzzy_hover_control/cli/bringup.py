@@ -44,6 +44,7 @@ from fuzzy_hover_control.mission.registry import NODES
 from fuzzy_hover_control.mission.report import table
 from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 from quad_sim.ros.stop import install_stop_handlers
+from quad_sim.spec import yaml_error_text
 from quad_sim.vehicle import QuadParams
 
 EXIT_BAD_START = 2  # a bad option, file, folder or environment: one line, nothing started
@@ -138,7 +139,8 @@ def say(msg: str) -> None:
 
 
 # ---------------------------------------------------------------- parameters
-def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool) -> dict:
+def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockstep: bool,
+                   recorders: int = 0) -> dict:
     """The parameters (section -> {name: value}) the scenario and options add on top of hover.yaml."""
     g = scenario.gust
     out: dict[str, dict] = {"/**": {"use_sim_time": True}}
@@ -152,6 +154,9 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             # one the wind is zero throughout, and the extra round trip costs a third of the speed.
             "lockstep_wait_for_wind": bool(lockstep and g is not None),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
+            # and, with --record, once the recorder reads the streams: the publishers keep
+            # no history for a late joiner (quad_sim.ros.topics), so it must be there first
+            "start_recorders": recorders,
             "end_time_s": float(scenario.duration_s),  # then hold, so readers catch up
             "initial_x_m": float(x), "initial_y_m": float(y) + 2.0 * i, "initial_z_m": float(z)}
         ctl: dict[str, Any] = {"controller": kind, "target_altitude_m": float(scenario.setpoint_m)}
@@ -263,7 +268,8 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     from fuzzy_hover_control.mission.recorder import RunMonitor
 
     overrides = out_dir / f"params-{kind}.yaml"
-    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep)))
+    overrides.write_text(params_file_text(node_overrides(scenario, kind, namespaces, args.lockstep,
+                                                         recorders=int(args.record is not None))))
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env["PYTHONUNBUFFERED"] = "1"
@@ -501,6 +507,14 @@ def _read_inputs(args: argparse.Namespace, config: Path,
     return scenario, quad, gains, notes
 
 
+def _parses(path: Path) -> bool:
+    try:
+        yaml.safe_load(path.read_text())
+    except yaml.YAMLError:
+        return False
+    return True
+
+
 def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> None:
     """Each node's parameters checked as the node checks them at start-up, with
     its own line: the headless run flies nothing the nodes would refuse."""
@@ -511,7 +525,10 @@ def _check_node_parameters(params_file: Path, controller_params: list[Path]) -> 
             node_config(paths, node)
         except OSError as exc:
             raise _BadStart(f"[hover_bringup] error: {_unreadable(exc)}") from None
-        except (ValueError, yaml.YAMLError) as exc:
+        except yaml.YAMLError as exc:  # the node's own line (quad_sim.ros.runner)
+            bad = next(p for p in paths if not _parses(p))
+            raise _BadStart(f"[{node}] configuration error: {yaml_error_text(bad, exc)}") from None
+        except ValueError as exc:
             raise _BadStart(f"[{node}] configuration error: {str(exc).strip()}".splitlines()[0]) \
                 from None
 
