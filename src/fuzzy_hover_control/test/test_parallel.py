@@ -217,3 +217,22 @@ def test_one_worker_is_the_serial_path_without_dask(tmp_path):
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
                          timeout=120)
     assert res.stdout.strip().splitlines()[-1] == "0 []", res.stdout + res.stderr
+
+
+def test_the_default_workers_without_dask_fly_on_one_core_and_say_so(monkeypatch, capsys):
+    """A plain stock install has no Dask: the default (every core) becomes one, said in one
+    line; asking for workers explicitly still needs Dask."""
+    import argparse
+
+    from fuzzy_hover_control.cli import tune
+    from fuzzy_hover_control.mission import parallel
+
+    monkeypatch.setattr(parallel, "dask_installed", lambda: False)
+    monkeypatch.setattr(parallel, "default_workers", lambda: 2)
+    ex = tune.open_executor(argparse.Namespace(workers=None, scheduler=None))
+    assert isinstance(ex, parallel.SerialMap)
+    assert capsys.readouterr().err == ("[hover_tune] dask and distributed are not installed: flying "
+                                       "on one core (pip install dask distributed for --workers N)\n")
+    assert isinstance(tune.open_executor(argparse.Namespace(workers=1, scheduler=None)),
+                      parallel.SerialMap)
+    assert capsys.readouterr().err == ""

@@ -247,7 +247,13 @@ def _progress(done: int, total: int) -> None:
 
 def open_executor(args) -> parallel.Executor:
     """The executor of --workers / --scheduler (ValueError, RuntimeError: one line)."""
-    return parallel.make_executor(args.workers, args.scheduler, progress=_progress)
+    workers = args.workers
+    if workers is None and args.scheduler is None and not parallel.dask_installed():
+        # Only the default asked for every core: without Dask (a plain stock install) that is one.
+        print("[hover_tune] dask and distributed are not installed: flying on one core "
+              "(pip install dask distributed for --workers N)", file=sys.stderr, flush=True)
+        workers = 1
+    return parallel.make_executor(workers, args.scheduler, progress=_progress)
 
 
 def _interrupt(signum, frame) -> None:

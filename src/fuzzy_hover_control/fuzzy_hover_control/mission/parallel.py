@@ -153,3 +153,9 @@ def make_executor(workers: Optional[int] = None, scheduler: Optional[str] = None
     if scheduler is None and (workers if workers is not None else default_workers()) == 1:
         return SerialMap(progress)
     return DaskMap(workers, scheduler, progress)
+
+
+def dask_installed() -> bool:
+    """Whether dask.distributed can be imported here (without importing it)."""
+    import importlib.util
+    return all(importlib.util.find_spec(m) is not None for m in ("dask", "distributed"))
