@@ -47,7 +47,7 @@
     rotor_thrust_scale: [1.0, 1.0, 1.0, 1.0]  # plant fault: per-rotor thrust and torque, (0, 2]
     start_on_first_command: false  # the bringup sets true: t = 0 is when control starts
     start_recorders: 0             # the bringup sets 1 with --record: t = 0 waits for the recorder
-    clock_decimation: 5            # realtime: /clock at 100 Hz
+    clock_decimation: 5            # /clock at 100 Hz of sim time (lockstep with wind: every step)
     odom_decimation: 10
     publish_imu: true              # imu (sensor_msgs/Imu) with every pose: position mode flies on it
     stats_period_s: 10.0

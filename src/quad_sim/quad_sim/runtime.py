@@ -72,8 +72,8 @@ class SimSettings:
     end_time_s: float = param(0.0, unit="s", doc="stop stepping at this sim time (the last sample "
                               "answered, the state held): readers catch up; 0 = run until stopped",
                               low=0.0, high=1e7)
-    clock_decimation: int = param(5, unit="", doc="realtime: publish /clock every N-th step "
-                                  "(lockstep: every step)", low=1, high=1000)
+    clock_decimation: int = param(5, unit="", doc="publish /clock every N-th step and at "
+                                  "end_time_s (lockstep waiting for the wind: every step)", low=1, high=1000)
     odom_decimation: int = param(10, unit="", doc="publish odom every N-th step (pose and altitude "
                                  "go out every step)", low=1, high=1000)
     publish_imu: bool = param(True, unit="-", doc="publish imu (sensor_msgs/Imu, REP 145) with every "

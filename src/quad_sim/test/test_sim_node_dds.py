@@ -306,6 +306,9 @@ def _lockstep_run(ros, hover_yaml, tmp_path, run: str):
             assert trace.setdefault(stamp, (z, vz)) == (z, vz), "a resent sample changed"
     assert sorted(trace) == [k * DT_NS for k in range(LOCKSTEP_STEPS + 1)]
     assert clock and clock[-1] >= last_ns and clock == sorted(clock)
+    # No wind to wait for: /clock only keeps its readers' time, every clock_decimation steps
+    # (hover.yaml: 5), each tick once or resent
+    assert {c % (5 * DT_NS) for c in clock} == {0} and len(set(clock)) >= LOCKSTEP_STEPS // 5
     return [trace[k] for k in sorted(trace)], wall, log_of(sim)
 
 

@@ -14,12 +14,15 @@ The sim is the clock of the system: samples are stamped with sim time
   (t0 + k/rate_hz, so the rate never drifts); ``/clock`` goes out every
   ``clock_decimation`` steps. With ``start_on_first_command`` the sim holds
   t = 0 until a controller answers, so a mission's t = 0 is its start.
-* ``lockstep``: the sim publishes ``/clock`` and the sample of step k; the
-  callback that brings the command stamped with that sample (and the wind
-  sample, if ``lockstep_wait_for_wind``) steps the physics and publishes
-  sample k + 1. A steady-clock timer re-sends a sample nobody answered for
+* ``lockstep``: the sim publishes the sample of step k (and ``/clock``: every
+  step with ``lockstep_wait_for_wind``, else every ``clock_decimation`` steps
+  and with the last sample); the callback that brings the command stamped
+  with that sample (and the wind sample, if ``lockstep_wait_for_wind``) steps
+  the physics and publishes sample k + 1. A steady-clock timer re-sends a sample nobody answered for
   0.1 s, and after ``lockstep_timeout_s`` steps with the last command. Runs
-  as fast as the loop allows and repeats bit for bit.
+  as fast as the loop allows and repeats bit for bit. Its ``timing`` counts
+  the periods between steps from the second step on: the first one waits for
+  the controller (and any recorder) to start, which is logged apart.
 
 Bad commands (NaN, inf, negative, wrong length) are rejected, the last valid
 one stays in force, and a throttled warning says why; a command older than
@@ -81,7 +84,10 @@ class SimNode(Node):
                          if self.settings.publish_imu else None)
         self._lockstep = self.settings.time_mode == "lockstep"
         self._clock_pub = self.create_publisher(Clock, topics.CLOCK, topics.CLOCK_QOS)
-        self._clock_every = 1 if self._lockstep else self.settings.clock_decimation
+        # Lockstep with wind: /clock every step (the disturbance node answers each tick);
+        # otherwise its readers only keep their time: every clock_decimation-th step.
+        wind_ticks = self._lockstep and self.settings.lockstep_wait_for_wind
+        self._clock_every = 1 if wind_ticks else self.settings.clock_decimation
         self._commanders = 0  # publishers of motor_speeds last warned about
         self._make_messages()
         self._zero_seen = False  # sample 0 went out with every recorder matched (start_recorders)
@@ -185,7 +191,8 @@ class SimNode(Node):
             return
         self._k += 1
         now = time.monotonic_ns()
-        self.stats.add((now - self._last_step_ns) * 1e-9)
+        if self._k > 1:  # the first step waited for the controller to start: not a loop period
+            self.stats.add((now - self._last_step_ns) * 1e-9)
         self._last_step_ns = now
         self._send_sample(new=True)
 
@@ -304,11 +311,16 @@ class SimNode(Node):
         self._zero_seen = self._recorders_matched()  # before: a reader matched then gets it
         return self._publish_sample(0)
 
+    def _at_end(self) -> bool:
+        """The state is the last sample (``end_time_s`` reached)."""
+        end = self.settings.end_time_s
+        return end > 0.0 and self.sim.time_s >= end - 0.5 * self.settings.dt_s
+
     def _reached_end(self) -> bool:
         """True once ``end_time_s`` is reached (logged once): no more steps."""
-        end = self.settings.end_time_s
-        if end <= 0.0 or self.sim.time_s < end - 0.5 * self.settings.dt_s:
+        if not self._at_end():
             return False
+        end = self.settings.end_time_s
         self.get_logger().info(f"reached end_time_s = {end:g} s; holding the state until stopped")
         return True
 
@@ -364,7 +376,7 @@ class SimNode(Node):
         alt.vertical_velocity_m_s = sim.vertical_velocity_m_s
         self._alt_pub.publish(alt)
 
-        if k % self._clock_every == 0:
+        if k % self._clock_every == 0 or self._at_end():
             clock = self._clock_msg.clock
             clock.sec, clock.nanosec = stamp.sec, stamp.nanosec
             self._clock_pub.publish(self._clock_msg)
