@@ -279,7 +279,7 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     vehicle, or with ``position`` a PositionTrace from the recording (position mode always
     records: mission/position_ros.py)."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from fuzzy_hover_control.mission.recorder import RunMonitor
@@ -303,7 +303,9 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     monitor = RunMonitor(namespaces)
     # what the controller reads: altitude, or (hold: position) pose and imu
     monitor.controller_reads = topics.IMU if position_ros.holds_position(kind) else topics.ALTITUDE
-    executor = SingleThreadedExecutor()
+    # The monitor takes a controller_state per step (lockstep: ~1,500/s): rclpy's
+    # EventsExecutor takes one for about a third of the SingleThreadedExecutor's CPU.
+    executor = EventsExecutor()
     executor.add_node(monitor)
     group = ProcessGroup()
     echo = ((lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet

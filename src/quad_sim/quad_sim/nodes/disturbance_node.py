@@ -34,6 +34,8 @@ from quad_sim.ros.runner import main_for
 
 
 class DisturbanceNode(Node):
+    FAST_EXECUTOR = True  # /clock and, in lockstep, a wind answer per tick: rclpy's EventsExecutor
+
     def __init__(self) -> None:
         super().__init__("disturbance_node")
         self.params = SpecParameters(self, DISTURBANCE_NODE, on_change=self._on_params)

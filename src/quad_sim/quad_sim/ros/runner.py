@@ -14,8 +14,9 @@ parses it), DDS Security asked for on a middleware without it
 (:mod:`quad_sim.ros.security`) and an ``RCLError`` while the node is created;
 any other exception propagates (status 1 with a traceback).
 
-The executor: a node class that sets ``FAST_EXECUTOR = True`` (sim_node and
-controller_node, the 500 Hz path) is spun by rclpy's EventsExecutor
+The executor: a node class that sets ``FAST_EXECUTOR = True`` (sim_node,
+controller_node and disturbance_node: the 500 Hz path and /clock) is spun by
+rclpy's EventsExecutor
 (``rclpy.experimental``, C++ event queue): a message taken through it costs
 about a third of the SingleThreadedExecutor's, which rebuilds its wait set
 (every subscription, timer, parameter service and event handler of the node)
