@@ -48,11 +48,11 @@ def bringup(dom: Domain, out: Path, duration_s: float, record: bool = False, on_
            "tracebacks": text.count("Traceback")}
     if exit_line:
         w = exit_line[-1]
-        # steps / sum of loop periods; the first period is the wait for the first command
+        # periods / their sum: the sim's timing leaves out the first step's wait for the
+        # controller (before 2026-12-15 it was in, 0.1-3.5 s of a 10 s run)
         res["sim_loop"] = w
         res["rtf_loop"] = w["rate_hz"] / 500.0
-        steps_wall = w["count"] / w["rate_hz"]
-        res["rtf_loop_excl_first_wait"] = (w["count"] * 0.002) / max(1e-9, steps_wall - w["max_ms"] * 1e-3)
+        res["rtf_loop_median"] = 2.0 / w["p50_ms"] if w.get("p50_ms") else None
     csvs = sorted(out.glob("altitude-*.csv"))
     res["csv"] = str(csvs[0]) if csvs else None
     return res

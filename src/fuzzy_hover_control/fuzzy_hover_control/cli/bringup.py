@@ -64,6 +64,10 @@ _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first samp
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
 _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often [s]
+# The monitor takes its samples in batches this often [s] instead of waking for each
+# (lockstep: ~1,700 states/s; it is no one's input): fewer wake-ups beside the 500 Hz
+# path. Lockstep step_1m A/B on 2 cores: sim loop median 3.34x -> 4.06x (bench/README.md).
+_MONITOR_BATCH_S = 0.005
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
 
 
@@ -423,7 +427,8 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
     while True:
         batch_end = time.monotonic() + _CHECK_PERIOD_S
         while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
-            executor.spin_once(timeout_sec=_CHECK_PERIOD_S)
+            time.sleep(_MONITOR_BATCH_S)
+            _drain(executor, monitor)
         _check_stop()
         dead = group.first_exited()
         if dead is not None:
@@ -439,6 +444,15 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
             next_report += 1.0
         if t >= scenario.duration_s:
             return None
+
+
+def _drain(executor, monitor) -> None:
+    """Take every sample waiting in the monitor's readers (they keep 2000 each)."""
+    while True:
+        n = monitor.received
+        executor.spin_once(timeout_sec=0.0)
+        if monitor.received == n:
+            return
 
 
 def _wait_or_stop(proc, timeout_s: float) -> None:

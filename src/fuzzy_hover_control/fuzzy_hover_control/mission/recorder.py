@@ -236,6 +236,7 @@ class RunMonitor(Node):
         self.altitude: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
         self.state: dict[str, list[tuple[float, float, bool, str]]] = {ns: [] for ns in namespaces}
         self.wind: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
+        self.received = 0  # samples taken so far (the bringup takes them in batches)
         for ns in namespaces:
             base = f"/{ns}/" if ns else "/"
             self.create_subscription(ControllerState, base + topics.CONTROLLER_STATE,
@@ -244,9 +245,11 @@ class RunMonitor(Node):
                                      functools.partial(self._on_wind, ns), topics.RECORD_LATCHED_QOS)
 
     def _on_wind(self, ns: str, m: Vector3Stamped) -> None:
+        self.received += 1
         self.wind[ns].append(wind_sample(m))
 
     def _on_state(self, ns: str, m: ControllerState) -> None:
+        self.received += 1
         t = stamp_to_ns(m.header.stamp) * 1e-9
         if m.mode == "control":
             self.altitude[ns].append((t, m.altitude_m))
