@@ -61,28 +61,73 @@ def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
     w = np.broadcast_to(np.asarray(wind_core, dtype=float), (s.shape[0], 3))
     if s.shape[1] != 12:
         raise ValueError(f"states must have shape (N, 12), got {s.shape}")
-    g, b_m, dbix, dbiy, kiz, cx, cy, cz, kxy, kz = vehicle_constants(params)
-    phi, th, psi = s[:, 3], s[:, 4], s[:, 5]
-    p, q, r = s[:, 9], s[:, 10], s[:, 11]
-    sph, cph, sth, cth, sps, cps = (np.sin(phi), np.cos(phi), np.sin(th), np.cos(th),
-                                    np.sin(psi), np.cos(psi))
-    u1, u2, u3, u4 = u[:, 0], u[:, 1], u[:, 2], u[:, 3]
-    a_t = b_m * (u1 + u2 + u3 + u4)
-    rel = w - s[:, 6:9]
-    drag = rel * np.abs(rel) * np.array([kxy, kxy, kz])
-    t = q * sph + r * cph
-    out = np.empty_like(s)
-    out[:, 0:3] = s[:, 6:9]
-    out[:, 3] = p + t * sth / cth
-    out[:, 4] = q * cph - r * sph
-    out[:, 5] = t / cth
-    out[:, 6] = drag[:, 0] - a_t * (cph * sth * cps + sph * sps)
-    out[:, 7] = drag[:, 1] - a_t * (cph * sth * sps - sph * cps)
-    out[:, 8] = drag[:, 2] + g - a_t * cph * cth
-    out[:, 9] = dbix * (u4 - u2) - cx * q * r
-    out[:, 10] = dbiy * (u1 - u3) - cy * p * r
-    out[:, 11] = kiz * (u1 - u2 + u3 - u4) - cz * p * q
-    return out
+    return _Equations(vehicle_constants(params)).derivatives(s, u, w)[0]
+
+
+# Rows 9..11 of the derivatives subtract gyro * (q r, p r, p q): state columns of the factors.
+_GYRO_A, _GYRO_B = [10, 9, 9], [11, 11, 10]
+
+
+class _Equations:
+    """The equations of :func:`derivatives_batch` with the vehicle's constants
+    taken apart once (the stepper calls them four times per step). Every
+    expression is the scalar model's, in its order of operations."""
+
+    def __init__(self, c) -> None:
+        self.c = c
+        self.g, self.b_m = c.gravity_m_s2, c.thrust_per_mass
+        self.kvec = np.array([c.drag_xy_per_m, c.drag_xy_per_m, c.drag_z_per_m])
+        self.gyro = np.array([c.gyro_x, c.gyro_y, c.gyro_z])
+
+    def rotor_terms(self, u1, u2, u3, u4):
+        """The parts of the derivatives that depend on the squared rotor speeds
+        only: b/m (u1 + u2 + u3 + u4), shape (N,), and the torque terms of rows
+        9..11, shape (N, 3)."""
+        c = self.c
+        a_t = self.b_m * (u1 + u2 + u3 + u4)
+        tq = np.empty((a_t.shape[0], 3))
+        np.multiply(c.roll_per_speed_sq, u4 - u2, out=tq[:, 0])
+        np.multiply(c.pitch_per_speed_sq, u1 - u3, out=tq[:, 1])
+        np.multiply(c.yaw_per_speed_sq, u1 - u2 + u3 - u4, out=tq[:, 2])
+        return a_t, tq
+
+    def uniform_rotor_terms(self, u):
+        """:meth:`rotor_terms` with the same squared speed ``u`` (N,) on all four
+        rotors: u4 - u2 and u1 - u3 are one difference."""
+        c = self.c
+        a_t = self.b_m * (u + u + u + u)
+        d0 = u - u
+        tq = np.empty((a_t.shape[0], 3))
+        np.multiply(c.roll_per_speed_sq, d0, out=tq[:, 0])
+        np.multiply(c.pitch_per_speed_sq, d0, out=tq[:, 1])
+        np.multiply(c.yaw_per_speed_sq, d0 + u - u, out=tq[:, 2])
+        return a_t, tq
+
+    def derivatives(self, s, u, w, terms=None):
+        """(derivatives (N, 12), drag (N, 3)) for states ``s`` (N, 12), squared
+        rotor speeds ``u`` (N, 4) (or None with ``terms`` from :meth:`rotor_terms`)
+        and wind ``w`` (N, 3)."""
+        a_t, tq = self.rotor_terms(u[:, 0], u[:, 1], u[:, 2], u[:, 3]) if terms is None else terms
+        ang = s[:, 3:6]
+        sn, cs = np.sin(ang), np.cos(ang)
+        sph, sth, sps = sn[:, 0], sn[:, 1], sn[:, 2]
+        cph, cth, cps = cs[:, 0], cs[:, 1], cs[:, 2]
+        p, q, r = s[:, 9], s[:, 10], s[:, 11]
+        v = s[:, 6:9]
+        rel = w - v
+        drag = rel * np.abs(rel) * self.kvec
+        t = q * sph + r * cph
+        out = np.empty_like(s)
+        out[:, 0:3] = v
+        np.add(p, t * sth / cth, out=out[:, 3])
+        np.subtract(q * cph, r * sph, out=out[:, 4])
+        np.divide(t, cth, out=out[:, 5])
+        c_s = cph * sth
+        np.subtract(drag[:, 0], a_t * (c_s * cps + sph * sps), out=out[:, 6])
+        np.subtract(drag[:, 1], a_t * (c_s * sps - sph * cps), out=out[:, 7])
+        np.subtract(drag[:, 2] + self.g, a_t * cph * cth, out=out[:, 8])
+        np.subtract(tq, self.gyro * s[:, _GYRO_A] * s[:, _GYRO_B], out=out[:, 9:12])
+        return out, drag
 
 
 class BatchQuadSim:
@@ -108,9 +153,11 @@ class BatchQuadSim:
         self._u_scale = (thrust / mass)[:, None]     # exact: (b_i/m_i) / (b/m) as b_i = b*s
         self._drag_fix = (1.0 / mass - 1.0)[:, None]
         self._exact = bool(np.all(self._u_scale == 1.0) and np.all(self._drag_fix == 0.0))
+        self._u_scale1 = self._u_scale[:, 0]         # the same, shape (n,)
         self._thrust = thrust[:, None]               # b_i / b
         self._rotor: Optional[np.ndarray] = None     # rotor thrust scale (n, 4); None = all 1
         self._c = c
+        self._eq = _Equations(c)
         self.w_min_rad_s = float(params.min_rotor_speed_rad_s)
         self.w_max_rad_s = float(params.max_rotor_speed_rad_s)
         self._tau = float(params.motor_time_constant_s)
@@ -134,7 +181,13 @@ class BatchQuadSim:
             if angle != 0.0:                         # a level start keeps +0.0 as before
                 self.state[:, col] = angle
         self.on_ground = np.full(self.n, self._ground and -z0 >= 0.0)
-        self.rotor_speeds_rad_s = np.full((self.n, 4), self.w_min_rad_s)
+        # The rotor speeds: while all four rotors of every vehicle turn alike
+        # (commands of shape (n,), no rotor fault) one speed per vehicle,
+        # ``_w_vec`` (n,), with the rotor terms of its squares (``_w_terms``, for
+        # the next step's first stage); else ``_w4`` (n, 4).
+        self._w_vec: Optional[np.ndarray] = np.full(self.n, self.w_min_rad_s)
+        self._w4: Optional[np.ndarray] = None
+        self._w_terms: Optional[tuple] = None
         self._last_wind = np.zeros(3)                # core world; for the accelerometer
 
     def set_rotor_thrust_scale(self, scale) -> None:
@@ -146,6 +199,20 @@ class BatchQuadSim:
         self._rotor = None if np.all(r == 1.0) else r
 
     @property
+    def rotor_speeds_rad_s(self) -> np.ndarray:
+        """Actual rotor speeds [rad/s], shape (n, 4) (a new array while all
+        rotors turn alike: set it, do not change it in place)."""
+        if self._w4 is not None:
+            return self._w4
+        w = self._w_vec
+        return np.repeat(w[:, None], 4, axis=1)
+
+    @rotor_speeds_rad_s.setter
+    def rotor_speeds_rad_s(self, value) -> None:
+        self._w4 = value
+        self._w_vec = self._w_terms = None
+
+    @property
     def altitude_m(self) -> np.ndarray:
         """Height above the ground plane (ENU z) of each vehicle [m], shape (n,)."""
         return -self.state[:, 2]
@@ -154,12 +221,11 @@ class BatchQuadSim:
         """Derivatives; ``torques``: rotor torques can be nonzero (recompute them exactly)."""
         rotor = self._rotor
         if self._exact and rotor is None:
-            return derivatives_batch(s, u, wind, self.params)
+            return self._eq.derivatives(s, u, wind)[0]
         us = u * self._u_scale if rotor is None else u * (self._u_scale * rotor)
-        out = derivatives_batch(s, us, wind, self.params)
+        out, drag = self._eq.derivatives(s, us, wind)
         if not self._exact:
-            rel = wind - s[:, 6:9]
-            out[:, 6:9] += self._drag_fix * (rel * np.abs(rel) * self._kxyz)
+            out[:, 6:9] += self._drag_fix * drag
             if torques or rotor is not None:   # b_i and k per rotor, not divided by m_i
                 c = self._c
                 ub = u * self._thrust if rotor is None else u * (self._thrust * rotor)
@@ -201,8 +267,14 @@ class BatchQuadSim:
         shape (n, 3) [m/s], ENU; both held over the step.
         """
         h = float(dt_s)
-        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
         w = np.asarray(rotor_cmd_rad_s, dtype=float)
+        if w.ndim == 1 and self._rotor is None and self._w_vec is not None:
+            self._step_uniform(w, wind_enu_m_s, h)
+            return
+        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
+        if self._w4 is None:                         # from one speed per vehicle to (n, 4)
+            self._w4 = self.rotor_speeds_rad_s
+            self._w_vec = self._w_terms = None
         wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
         per_rotor = wc.ndim == 2
         if not per_rotor:
@@ -212,7 +284,7 @@ class BatchQuadSim:
             if h != self._lag_h:
                 self._lag_h = h
                 self._lag_a, self._lag_ah = math.exp(-h / self._tau), math.exp(-0.5 * h / self._tau)
-            w_act = self.rotor_speeds_rad_s
+            w_act = self._w4
             wm = wc + (w_act - wc) * self._lag_ah
             w1 = wc + (w_act - wc) * self._lag_a
             u0, um, u1 = w_act * w_act, wm * wm, w1 * w1
@@ -233,5 +305,65 @@ class BatchQuadSim:
             new[down, 6:] = 0.0
             self.on_ground = np.where(resting, self.on_ground, down)
         self.state = np.where(resting[:, None], s, new)
-        self.rotor_speeds_rad_s = w1
+        self._w4 = w1
+        self._last_wind = wind
+
+    def _rotor_terms(self, u):
+        """The rotor terms (:meth:`_Equations.uniform_rotor_terms`) of the squared
+        speeds ``u`` (n,), scaled by b_i/m_i as :meth:`_deriv` scales them."""
+        return self._eq.uniform_rotor_terms(u if self._exact else u * self._u_scale1)
+
+    def _step_uniform(self, w, wind_enu_m_s, h: float) -> None:
+        """:meth:`step` while the four rotors of each vehicle get one command (n,)
+        and turn alike, no rotor fault: the same operations on one speed per
+        vehicle instead of four equal ones, the rotor terms of each squared speed
+        computed once (the first stage's are the last step's fourth's)."""
+        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
+        wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
+        wind = np.asarray(wind_enu_m_s, dtype=float) * _ENU_TO_CORE
+        if self._tau > 0.0:
+            if h != self._lag_h:
+                self._lag_h = h
+                self._lag_a, self._lag_ah = math.exp(-h / self._tau), math.exp(-0.5 * h / self._tau)
+            w_act = self._w_vec
+            dw = w_act - wc
+            wm = wc + dw * self._lag_ah
+            w1 = wc + dw * self._lag_a
+            t0 = self._w_terms
+            if t0 is None:
+                t0 = self._rotor_terms(w_act * w_act)
+            tm, t1 = self._rotor_terms(wm * wm), self._rotor_terms(w1 * w1)
+        else:
+            w1 = wc
+            t0 = tm = t1 = self._rotor_terms(wc * wc)
+        s = self.state
+        h2, h6 = 0.5 * h, h / 6.0
+        eq, exact, fix = self._eq, self._exact, self._drag_fix
+        k1, drag = eq.derivatives(s, None, wind, t0)
+        if not exact:
+            k1[:, 6:9] += fix * drag
+        og = self.on_ground
+        resting = og & (k1[:, 8] >= 0.0) if og.any() else None   # net force not upward: stays put
+        if resting is not None and not resting.any():
+            resting = None
+        k2, drag = eq.derivatives(s + h2 * k1, None, wind, tm)
+        if not exact:
+            k2[:, 6:9] += fix * drag
+        k3, drag = eq.derivatives(s + h2 * k2, None, wind, tm)
+        if not exact:
+            k3[:, 6:9] += fix * drag
+        k4, drag = eq.derivatives(s + h * k3, None, wind, t1)
+        if not exact:
+            k4[:, 6:9] += fix * drag
+        new = s + h6 * (k1 + 2.0 * (k2 + k3) + k4)
+        if self._ground:
+            down = new[:, 2] >= 0.0
+            if resting is not None:
+                down &= ~resting
+            if down.any():
+                new[down, 2] = 0.0
+                new[down, 6:] = 0.0
+            self.on_ground = down if resting is None else np.where(resting, og, down)
+        self.state = new if resting is None else np.where(resting[:, None], s, new)
+        self._w_vec, self._w_terms = w1, t1
         self._last_wind = wind
