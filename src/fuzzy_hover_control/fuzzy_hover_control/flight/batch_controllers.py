@@ -18,7 +18,7 @@ from fuzzy_hover_control.flight.controllers import (AUTHORITY_SCALE_LIMITS, Fuzz
                                                     PIDParams, braking_authority, build_fuzzy_parts)
 from fuzzy_hover_control.flight.derivative import BatchRate
 from fuzzy_hover_control.flight.observer import BatchObserver
-from fuzzy_hover_control.fuzzy.batch import BatchHeightMamdani
+from fuzzy_hover_control.fuzzy.batch import BatchHeightMamdani, BatchHeightPair
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 
 __all__ = ["BatchController", "BatchFuzzyPD", "BatchPD", "BatchPID", "batch_controller",
@@ -94,6 +94,7 @@ class BatchFuzzyPD(BatchController):
         parts = [build_fuzzy_parts(p) for p in plist]
         self.p_part = BatchHeightMamdani([fp for fp, _ in parts])
         self.d_part = BatchHeightMamdani([fd for _, fd in parts])
+        self._pd_parts = BatchHeightPair(self.p_part, self.d_part, n)   # both in one pass
         self.structure = plist[0]
         super().__init__(n, quad, plist[0].rate_cutoff_hz, hover_rad_s)
         # The nominal vehicle's brake, also when hover_rad_s is the true one
@@ -124,7 +125,8 @@ class BatchFuzzyPD(BatchController):
             a = np.where(w_ff > 0.0, a, 1.0)   # no thrust needed: no estimate of the brake
             e = e * np.clip(a, lo, hi)
         ui = w_ff - self.hover_rad_s if p.disturbance_feedforward else 0.0
-        return self.p_part(e), self.d_part(edot), ui
+        up, ud = self._pd_parts(e, edot)
+        return up, ud, ui
 
 
 class BatchPD(BatchController):

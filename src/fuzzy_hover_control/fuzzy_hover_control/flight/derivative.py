@@ -95,11 +95,17 @@ class BatchRate:
         self.t = np.full(n, np.nan)
         self.x = np.zeros(n)
         self.rate = np.zeros(n)
+        self._t_all: Optional[np.ndarray] = None   # self.t once every vehicle has a sample
 
     def update(self, t: np.ndarray, x: np.ndarray) -> np.ndarray:
-        first = np.isnan(self.t)
         dt = t - self.t
-        ok = ~first & (dt > 0.0)
+        started = self.t is self._t_all
+        if started:                                # no first sample left: first is all False
+            ok = upd = dt > 0.0
+        else:
+            first = np.isnan(self.t)
+            ok = ~first & (dt > 0.0)
+            upd = ok | first
         with np.errstate(invalid="ignore", divide="ignore"):
             raw = (x - self.x) / dt
             if self.tau == 0.0:
@@ -108,7 +114,8 @@ class BatchRate:
                 rate = np.where(dt > self.max_gap_s, raw,
                                 self.rate + (1.0 - np.exp(-dt / self.tau)) * (raw - self.rate))
         self.rate = np.where(ok, rate, self.rate)
-        upd = ok | first
         self.t = np.where(upd, t, self.t)
         self.x = np.where(upd, x, self.x)
+        if started or not np.count_nonzero(np.isnan(self.t)):   # (an accepted t is a number)
+            self._t_all = self.t
         return self.rate

@@ -13,7 +13,7 @@ import numpy as np
 
 from fuzzy_hover_control.fuzzy.mamdani import SisoMamdani
 
-__all__ = ["BatchHeightMamdani"]
+__all__ = ["BatchHeightMamdani", "BatchHeightPair"]
 
 
 def _mu(x, a, b, c, d, inv_rise, inv_fall):
@@ -43,14 +43,70 @@ class BatchHeightMamdani:
             cols.append(row)
         arr = np.array(cols, dtype=float).T           # (2 + 7 k, N)
         self.lo, self.hi = arr[0], arr[1]
-        self.sets = [arr[2 + 7 * j: 9 + 7 * j] for j in range((arr.shape[0] - 2) // 7)]
+        k = (arr.shape[0] - 2) // 7
+        self.sets = [arr[2 + 7 * j: 9 + 7 * j] for j in range(k)]
+        # All k sets at once: each breakpoint and slope as one (k, N) array, and
+        # (peak, 1) as (2, k, N), so that one product gives m * peak and m.
+        per = arr[2:].reshape(k, 7, -1).transpose(1, 0, 2)
+        self._a, self._b, self._c, self._d, self._ir, self._if = (
+            np.ascontiguousarray(v) for v in per[:6])
+        self._peak_one = np.stack([per[6], np.ones_like(per[6])])
 
     def __call__(self, x):
         x = np.where(x < self.lo, self.lo, np.where(x > self.hi, self.hi, x))
-        num = 0.0
-        den = 0.0
-        for a, b, c, d, ir, if_, peak in self.sets:
-            m = _mu(x, a, b, c, d, ir, if_)
-            num = num + m * peak
-            den = den + m
-        return num / den
+        # Every set's membership in one call; then num = sum of m * peak and
+        # den = sum of m, added set after set starting from 0.0 (both sums in
+        # one array: row 0 num, row 1 den).
+        m = _mu(x, self._a, self._b, self._c, self._d, self._ir, self._if)
+        mp = m * self._peak_one
+        acc = 0.0 + mp[:, 0]
+        for j in range(1, mp.shape[1]):
+            acc = acc + mp[:, j]
+        return acc[0] / acc[1]
+
+
+class BatchHeightPair:
+    """Two :class:`BatchHeightMamdani` of N systems each (the P and the D part
+    of N controllers) evaluated in one pass, each at its own inputs:
+    ``pair(x1, x2)`` is ``(first(x1), second(x2))`` to the bit for inputs of
+    shape (n,) (every element sees the same operations; half the numpy calls
+    of two calls)."""
+
+    def __init__(self, first: BatchHeightMamdani, second: BatchHeightMamdani, n: int) -> None:
+        """``n``: the number of inputs of each part per call (parts of one
+        system serve n inputs, as their own call broadcasts them)."""
+        parts = (first, second)
+        wide = lambda a: np.array(np.broadcast_to(a, a.shape[:-1] + (n,)))  # noqa: E731
+        self.lo = np.concatenate([wide(first.lo), wide(second.lo)])
+        self.hi = np.concatenate([wide(first.hi), wide(second.hi)])
+        # Rows (k1 + k2, N): set j of each part with one, j = 0, 1, ...; the
+        # sums add row group j at step j (both parts: a (2, 2, N) slice).
+        order = [(p, j) for j in range(max(len(first.sets), len(second.sets)))
+                 for p in (0, 1) if j < len(parts[p].sets)]
+        self._part_of_row = np.array([p for p, _ in order])
+        rows = lambda name: np.stack([wide(getattr(parts[p], name)[j]) for p, j in order])  # noqa: E731
+        self._a, self._b, self._c, self._d, self._ir, self._if = (
+            rows(name) for name in ("_a", "_b", "_c", "_d", "_ir", "_if"))
+        self._peak_one = np.stack([np.stack([wide(parts[p]._peak_one[i][j]) for p, j in order])
+                                   for i in (0, 1)])
+        self._steps: list[tuple[int, int]] = []      # (first row, part; -1: both parts)
+        r = 0
+        while r < len(order):
+            both = r + 1 < len(order) and order[r + 1][1] == order[r][1]
+            self._steps.append((r, -1 if both else order[r][0]))
+            r += 2 if both else 1
+
+    def __call__(self, x1, x2):
+        x = np.concatenate([x1, x2])
+        x = np.where(x < self.lo, self.lo, np.where(x > self.hi, self.hi, x))
+        xr = x.reshape(2, -1)[self._part_of_row]
+        m = _mu(xr, self._a, self._b, self._c, self._d, self._ir, self._if)
+        mp = m * self._peak_one                      # (2, k1 + k2, N): m * peak and m
+        acc = 0.0 + mp[:, 0:2]                       # (2, 2, N): (num, den) x (first, second)
+        for r, p in self._steps[1:]:
+            if p < 0:
+                acc = acc + mp[:, r:r + 2]
+            else:
+                acc[:, p] = acc[:, p] + mp[:, r]
+        y = acc[0] / acc[1]
+        return y[0], y[1]

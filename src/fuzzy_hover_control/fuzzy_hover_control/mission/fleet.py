@@ -24,6 +24,7 @@ sample d it receives sample 0 again, a repeated stamp).
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 import time
@@ -144,6 +145,17 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
     cols = np.arange(n_veh)
     sp = scenario.setpoint_m
     wind = np.zeros((n_veh, 3))                    # ENU [m/s]
+    noisy = bool(np.any(noise > 0.0))
+    # Vehicle i receives sample max(k - d_i, 0), kept in row (that) % hist of the
+    # delay line; from k = max delay on the rows repeat with period hist, so
+    # they (and their flat indices into h_z) are tabled once.
+    h_zf = h_z.reshape(-1)
+    late = [(r - delay) % hist for r in range(hist)]
+    late_flat = [j * n_veh + cols for j in late]
+    # The gust mask only changes when the stamp reaches a gust start or end:
+    # recomputed then (the stamps never decrease).
+    events = [float(e) for e in np.unique(np.concatenate([g_start, g_end])) if not np.isnan(e)]
+    ev, tw_last = 0, math.inf
     sim_time = 0.0
     start = time.perf_counter()
     for k in range(n):
@@ -153,17 +165,25 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
         ts[k] = t
         alt[k] = z
         # The sensor: noise on the sample, then the delay line.
-        zm = z + noise * rng.standard_normal(streams)[pick] if np.any(noise > 0.0) else z
+        zm = z + noise * rng.standard_normal(streams)[pick] if noisy else z
         h_t[k % hist] = t
         h_z[k % hist] = zm
-        j = np.maximum(k - delay, 0) % hist
-        w, sat_k = controller.update(h_t[j], h_z[j, cols], sp)
+        if k >= hist - 1:
+            r = k % hist
+            j, jf = late[r], late_flat[r]
+        else:
+            j = np.maximum(k - delay, 0) % hist
+            jf = j * n_veh + cols
+        w, sat_k = controller.update(h_t[j], h_zf[jf], sp)
         cmd[k] = w
         sat[k] = sat_k
         if k == n - 1:
             break
         tw = ns * 1e-9
-        wind[:, 2] = np.where((g_start <= tw) & (tw < g_end), g_speed, 0.0)
+        if tw < tw_last or (ev < len(events) and tw >= events[ev]):
+            wind[:, 2] = np.where((g_start <= tw) & (tw < g_end), g_speed, 0.0)
+            ev = bisect.bisect_right(events, tw)
+        tw_last = tw
         plant.step(w, wind, dt_s)
         sim_time += dt_s
     wall = time.perf_counter() - start

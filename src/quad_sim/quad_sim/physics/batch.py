@@ -65,7 +65,7 @@ def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
 
 
 # Rows 9..11 of the derivatives subtract gyro * (q r, p r, p q): state columns of the factors.
-_GYRO_A, _GYRO_B = [10, 9, 9], [11, 11, 10]
+_GYRO_A, _GYRO_B = np.array([10, 9, 9]), np.array([11, 11, 10])
 
 
 class _Equations:
@@ -117,7 +117,7 @@ class _Equations:
         rel = w - v
         drag = rel * np.abs(rel) * self.kvec
         t = q * sph + r * cph
-        out = np.empty_like(s)
+        out = np.empty(s.shape)
         out[:, 0:3] = v
         np.add(p, t * sth / cth, out=out[:, 3])
         np.subtract(q * cph, r * sph, out=out[:, 4])
@@ -343,8 +343,10 @@ class BatchQuadSim:
         if not exact:
             k1[:, 6:9] += fix * drag
         og = self.on_ground
-        resting = og & (k1[:, 8] >= 0.0) if og.any() else None   # net force not upward: stays put
-        if resting is not None and not resting.any():
+        # net force not upward: stays put (None: no vehicle rests; count_nonzero is numpy's
+        # cheapest "any")
+        resting = og & (k1[:, 8] >= 0.0) if np.count_nonzero(og) else None
+        if resting is not None and not np.count_nonzero(resting):
             resting = None
         k2, drag = eq.derivatives(s + h2 * k1, None, wind, tm)
         if not exact:
@@ -360,7 +362,7 @@ class BatchQuadSim:
             down = new[:, 2] >= 0.0
             if resting is not None:
                 down &= ~resting
-            if down.any():
+            if np.count_nonzero(down):
                 new[down, 2] = 0.0
                 new[down, 6:] = 0.0
             self.on_ground = down if resting is None else np.where(resting, og, down)
