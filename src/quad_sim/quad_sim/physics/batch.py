@@ -34,6 +34,7 @@ from quad_sim.vehicle import QuadParams, vehicle_constants
 __all__ = ["BatchQuadSim", "derivatives_batch"]
 
 _ENU_TO_CORE = np.array([1.0, -1.0, -1.0])  # the rotation by pi about x (see frames)
+_ENU_TO_CORE_T = _ENU_TO_CORE[:, None]
 
 
 def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
@@ -78,6 +79,7 @@ class _Equations:
         self.g, self.b_m = c.gravity_m_s2, c.thrust_per_mass
         self.kvec = np.array([c.drag_xy_per_m, c.drag_xy_per_m, c.drag_z_per_m])
         self.gyro = np.array([c.gyro_x, c.gyro_y, c.gyro_z])
+        self.kvec_t, self.gyro_t = self.kvec[:, None], self.gyro[:, None]
 
     def rotor_terms(self, u1, u2, u3, u4):
         """The parts of the derivatives that depend on the squared rotor speeds
@@ -93,15 +95,43 @@ class _Equations:
 
     def uniform_rotor_terms(self, u):
         """:meth:`rotor_terms` with the same squared speed ``u`` (N,) on all four
-        rotors: u4 - u2 and u1 - u3 are one difference."""
+        rotors (u4 - u2 and u1 - u3 are one difference), the torque terms
+        transposed: shape (3, N), for :meth:`derivatives_t`."""
         c = self.c
         a_t = self.b_m * (u + u + u + u)
         d0 = u - u
-        tq = np.empty((a_t.shape[0], 3))
-        np.multiply(c.roll_per_speed_sq, d0, out=tq[:, 0])
-        np.multiply(c.pitch_per_speed_sq, d0, out=tq[:, 1])
-        np.multiply(c.yaw_per_speed_sq, d0 + u - u, out=tq[:, 2])
+        tq = np.empty((3, a_t.shape[0]))
+        np.multiply(c.roll_per_speed_sq, d0, out=tq[0])
+        np.multiply(c.pitch_per_speed_sq, d0, out=tq[1])
+        np.multiply(c.yaw_per_speed_sq, d0 + u - u, out=tq[2])
         return a_t, tq
+
+    def derivatives_t(self, s, w, terms):
+        """:meth:`derivatives` transposed: states ``s`` (12, N), one row per
+        state component (each row contiguous: numpy's fastest loops, no (N, 3)
+        strided blocks), wind ``w`` (3, N), ``terms`` of
+        :meth:`uniform_rotor_terms`; returns (derivatives (12, N), drag (3, N))."""
+        a_t, tq = terms
+        ang = s[3:6]
+        sn, cs = np.sin(ang), np.cos(ang)
+        sph, sth, sps = sn[0], sn[1], sn[2]
+        cph, cth, cps = cs[0], cs[1], cs[2]
+        p, q, r = s[9], s[10], s[11]
+        v = s[6:9]
+        rel = w - v
+        drag = rel * np.abs(rel) * self.kvec_t
+        t = q * sph + r * cph
+        out = np.empty(s.shape)
+        out[0:3] = v
+        np.add(p, t * sth / cth, out=out[3])
+        np.subtract(q * cph, r * sph, out=out[4])
+        np.divide(t, cth, out=out[5])
+        c_s = cph * sth
+        np.subtract(drag[0], a_t * (c_s * cps + sph * sps), out=out[6])
+        np.subtract(drag[1], a_t * (c_s * sps - sph * cps), out=out[7])
+        np.subtract(drag[2] + self.g, a_t * cph * cth, out=out[8])
+        np.subtract(tq, self.gyro_t * s[_GYRO_A] * s[_GYRO_B], out=out[9:12])
+        return out, drag
 
     def derivatives(self, s, u, w, terms=None):
         """(derivatives (N, 12), drag (N, 3)) for states ``s`` (N, 12), squared
@@ -152,6 +182,7 @@ class BatchQuadSim:
         self._kxyz = np.array([c.drag_xy_per_m, c.drag_xy_per_m, c.drag_z_per_m])
         self._u_scale = (thrust / mass)[:, None]     # exact: (b_i/m_i) / (b/m) as b_i = b*s
         self._drag_fix = (1.0 / mass - 1.0)[:, None]
+        self._drag_fix_t = self._drag_fix[:, 0]      # the same, for (3, n) drag rows
         self._exact = bool(np.all(self._u_scale == 1.0) and np.all(self._drag_fix == 0.0))
         self._u_scale1 = self._u_scale[:, 0]         # the same, shape (n,)
         self._thrust = thrust[:, None]               # b_i / b
@@ -199,6 +230,16 @@ class BatchQuadSim:
         self._rotor = None if np.all(r == 1.0) else r
 
     @property
+    def state(self) -> np.ndarray:
+        """Core-frame states, shape (n, 12) (see dynamics). Kept transposed,
+        (12, n), for the stepper: this is a view of that array."""
+        return self._s.T
+
+    @state.setter
+    def state(self, value) -> None:
+        self._s = np.array(np.asarray(value, dtype=float).T, order="C")
+
+    @property
     def rotor_speeds_rad_s(self) -> np.ndarray:
         """Actual rotor speeds [rad/s], shape (n, 4) (a new array while all
         rotors turn alike: set it, do not change it in place)."""
@@ -215,7 +256,7 @@ class BatchQuadSim:
     @property
     def altitude_m(self) -> np.ndarray:
         """Height above the ground plane (ENU z) of each vehicle [m], shape (n,)."""
-        return -self.state[:, 2]
+        return -self._s[2]
 
     def _deriv(self, s, u, wind, torques=False):
         """Derivatives; ``torques``: rotor torques can be nonzero (recompute them exactly)."""
@@ -320,7 +361,8 @@ class BatchQuadSim:
         computed once (the first stage's are the last step's fourth's)."""
         w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
         wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
-        wind = np.asarray(wind_enu_m_s, dtype=float) * _ENU_TO_CORE
+        wind_t = np.multiply(np.asarray(wind_enu_m_s, dtype=float).T, _ENU_TO_CORE_T,
+                             out=np.empty((3, self.n)))
         if self._tau > 0.0:
             if h != self._lag_h:
                 self._lag_h = h
@@ -336,36 +378,36 @@ class BatchQuadSim:
         else:
             w1 = wc
             t0 = tm = t1 = self._rotor_terms(wc * wc)
-        s = self.state
+        s = self._s
         h2, h6 = 0.5 * h, h / 6.0
-        eq, exact, fix = self._eq, self._exact, self._drag_fix
-        k1, drag = eq.derivatives(s, None, wind, t0)
+        deriv, exact, fix = self._eq.derivatives_t, self._exact, self._drag_fix_t
+        k1, drag = deriv(s, wind_t, t0)
         if not exact:
-            k1[:, 6:9] += fix * drag
+            k1[6:9] += fix * drag
         og = self.on_ground
         # net force not upward: stays put (None: no vehicle rests; count_nonzero is numpy's
         # cheapest "any")
-        resting = og & (k1[:, 8] >= 0.0) if np.count_nonzero(og) else None
+        resting = og & (k1[8] >= 0.0) if np.count_nonzero(og) else None
         if resting is not None and not np.count_nonzero(resting):
             resting = None
-        k2, drag = eq.derivatives(s + h2 * k1, None, wind, tm)
+        k2, drag = deriv(s + h2 * k1, wind_t, tm)
         if not exact:
-            k2[:, 6:9] += fix * drag
-        k3, drag = eq.derivatives(s + h2 * k2, None, wind, tm)
+            k2[6:9] += fix * drag
+        k3, drag = deriv(s + h2 * k2, wind_t, tm)
         if not exact:
-            k3[:, 6:9] += fix * drag
-        k4, drag = eq.derivatives(s + h * k3, None, wind, t1)
+            k3[6:9] += fix * drag
+        k4, drag = deriv(s + h * k3, wind_t, t1)
         if not exact:
-            k4[:, 6:9] += fix * drag
+            k4[6:9] += fix * drag
         new = s + h6 * (k1 + 2.0 * (k2 + k3) + k4)
         if self._ground:
-            down = new[:, 2] >= 0.0
+            down = new[2] >= 0.0
             if resting is not None:
                 down &= ~resting
             if np.count_nonzero(down):
-                new[down, 2] = 0.0
-                new[down, 6:] = 0.0
+                new[2, down] = 0.0
+                new[6:, down] = 0.0
             self.on_ground = down if resting is None else np.where(resting, og, down)
-        self.state = new if resting is None else np.where(resting[:, None], s, new)
+        self._s = new if resting is None else np.where(resting, s, new)
         self._w_vec, self._w_terms = w1, t1
-        self._last_wind = wind
+        self._last_wind = wind_t.T
