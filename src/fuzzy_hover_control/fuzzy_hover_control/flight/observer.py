@@ -174,14 +174,19 @@ class BatchObserver:
         self.t = np.full(n, np.nan)                                   # last stamp [s]
         self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)  # [m], [m/s], [m/s^2]
         self.w_rad_s = np.full(n, math.sqrt(self.g / self.thrust_per_w2))  # applied speed
+        self._t_all: Optional[np.ndarray] = None   # self.t once every vehicle has a sample
 
     def applied(self, w) -> None:
         self.w_rad_s = np.clip(w, self.w_min_rad_s, self.w_max_rad_s)
 
     def update(self, t, z):
-        first = np.isnan(self.t)
         dt = t - self.t
-        new = ~first & (dt > 0.0)
+        started = self.t is self._t_all
+        if started:                                # no first sample left: first is all False
+            new = dt > 0.0
+        else:
+            first = np.isnan(self.t)
+            new = ~first & (dt > 0.0)
         dts = np.where(new, dt, 1.0)
         acc = (self.thrust_per_w2 * self.w_rad_s * self.w_rad_s - self.g
                - self.drag_per_v2 * self.v * np.abs(self.v) + self.d)
@@ -193,13 +198,19 @@ class BatchObserver:
         vn = vp + b * r / dts
         dn = self.d + 2.0 * c * r / (dts * dts)
         gap = new & (dt > self.max_gap_s)
-        zn = np.where(gap, z, zn)
-        vn = np.where(gap, (z - self.z) / dts, vn)
-        dn = np.where(gap, self.d, dn)
-        self.z = np.where(first, z, np.where(new, zn, self.z))
+        if np.count_nonzero(gap):                  # (none: the three would copy zn, vn, dn)
+            zn = np.where(gap, z, zn)
+            vn = np.where(gap, (z - self.z) / dts, vn)
+            dn = np.where(gap, self.d, dn)
+        if started:
+            self.z = np.where(new, zn, self.z)
+        else:
+            self.z = np.where(first, z, np.where(new, zn, self.z))
         self.v = np.where(new, vn, self.v)
         self.d = np.where(new, dn, self.d)
-        self.t = np.where(first | new, t, self.t)
+        self.t = np.where(new, t, self.t) if started else np.where(first | new, t, self.t)
+        if started or not np.count_nonzero(np.isnan(self.t)):   # (an accepted t is a number)
+            self._t_all = self.t
         return self.z, self.v
 
     def hover_speed_rad_s(self):

@@ -146,6 +146,10 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
     sp = scenario.setpoint_m
     wind = np.zeros((n_veh, 3))                    # ENU [m/s]
     noisy = bool(np.any(noise > 0.0))
+    # The noise of `rows` steps drawn at once (the generator gives the same numbers
+    # in the same order as one draw of `streams` per step), scaled per vehicle.
+    rows = max(1, 32768 // max(n_veh, streams))
+    noise_rows = np.empty((0, n_veh))
     # Vehicle i receives sample max(k - d_i, 0), kept in row (that) % hist of the
     # delay line; from k = max delay on the rows repeat with period hist, so
     # they (and their flat indices into h_z) are tabled once.
@@ -165,7 +169,13 @@ def simulate(scenario: Scenario, controller: BatchController, quad: Optional[Qua
         ts[k] = t
         alt[k] = z
         # The sensor: noise on the sample, then the delay line.
-        zm = z + noise * rng.standard_normal(streams)[pick] if noisy else z
+        if noisy:
+            i = k % rows
+            if i == 0:
+                noise_rows = noise * rng.standard_normal((min(rows, n - k), streams))[:, pick]
+            zm = z + noise_rows[i]
+        else:
+            zm = z
         h_t[k % hist] = t
         h_z[k % hist] = zm
         if k >= hist - 1:
