@@ -245,8 +245,8 @@ class BatchQuadSim:
         rotors turn alike: set it, do not change it in place)."""
         if self._w4 is not None:
             return self._w4
-        w = self._w_vec
-        return np.repeat(w[:, None], 4, axis=1)
+        assert self._w_vec is not None
+        return np.repeat(self._w_vec[:, None], 4, axis=1)
 
     @rotor_speeds_rad_s.setter
     def rotor_speeds_rad_s(self, value) -> None:
@@ -368,6 +368,7 @@ class BatchQuadSim:
                 self._lag_h = h
                 self._lag_a, self._lag_ah = math.exp(-h / self._tau), math.exp(-0.5 * h / self._tau)
             w_act = self._w_vec
+            assert w_act is not None                 # (step calls this only then)
             dw = w_act - wc
             wm = wc + dw * self._lag_ah
             w1 = wc + dw * self._lag_a
