@@ -127,9 +127,12 @@ def shape_groups(params: Sequence[FuzzyPDParams]) -> list[list[int]]:
 
 #: Load-balancing estimate: one step of a batch of n vehicles costs about as much as
 #: (BATCH_OVERHEAD_VEHICLES + n) vehicle-steps (numpy's per-call cost does not grow
-#: with n). Measured here: 240 us per step against 0.93 us per vehicle-step
-#: (bench/parallel.py, 2026-12-15). Only the split depends on it, never an answer.
-BATCH_OVERHEAD_VEHICLES = 250.0
+#: with n). Measured here on the robustness batch's shape (hover_8m_gust 30 s, 16
+#: draws with noise and delay per candidate, 5/3-set candidates; 64 and 960
+#: vehicles, CPU time, 2026-12-15): 160 us per step against 0.60 us per
+#: vehicle-step with the metrics (0.55 without: 290), i.e. 270 vehicles.
+#: Only the split depends on it, never an answer.
+BATCH_OVERHEAD_VEHICLES = 270.0
 
 
 def evaluate_candidates(params: Sequence[FuzzyPDParams], scenarios: Sequence[Scenario],
