@@ -113,8 +113,15 @@ class DaskMap(Executor):
             n = workers if workers is not None else default_workers()
             import dask
             # The workers' statistical profiler samples every 10 ms for a dashboard we do not
-            # start: ~5 % of each worker's CPU (bench/parallel.py).
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            # start: ~5 % of each worker's CPU (bench/parallel.py). And Dask starts its
+            # workers with MALLOC_TRIM_THRESHOLD_=65536: glibc then hands freed heap back
+            # to the OS at once, and the batch's many 10-100 kB numpy temporaries fault
+            # their pages in again at every step (a generation's tasks took 20-24 s of
+            # worker CPU instead of 17 s; 2026-12-15). The traces (MBs) are mmapped and
+            # returned on free whatever this threshold.
+            with dask.config.set({"distributed.worker.profile.enabled": False,
+                                  "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
+                                  1 << 30}):
                 self._cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                              host="127.0.0.1", dashboard_address=None,
                                              silence_logs=logging.ERROR)
