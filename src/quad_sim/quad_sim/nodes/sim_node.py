@@ -18,11 +18,12 @@ The sim is the clock of the system: samples are stamped with sim time
   step with ``lockstep_wait_for_wind``, else every ``clock_decimation`` steps
   and with the last sample); the callback that brings the command stamped
   with that sample (and the wind sample, if ``lockstep_wait_for_wind``) steps
-  the physics and publishes sample k + 1. A steady-clock timer re-sends a sample nobody answered for
-  0.1 s, and after ``lockstep_timeout_s`` steps with the last command. Runs
-  as fast as the loop allows and repeats bit for bit. Its ``timing`` counts
-  the periods between steps from the second step on: the first one waits for
-  the controller (and any recorder) to start, which is logged apart.
+  the physics and publishes sample k + 1. A steady-clock timer re-sends a
+  sample nobody answered for 0.1 s, and after ``lockstep_timeout_s`` steps
+  with the last command. Runs as fast as the loop allows and repeats bit for
+  bit. Its ``timing`` counts the periods between steps from the second step
+  on: the first one waits for the controller (and any recorder) to start,
+  which is logged apart.
 
 Bad commands (NaN, inf, negative, wrong length) are rejected, the last valid
 one stays in force, and a throttled warning says why; a command older than
