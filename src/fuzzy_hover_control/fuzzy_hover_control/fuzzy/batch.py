@@ -44,7 +44,7 @@ class BatchHeightMamdani:
         arr = np.array(cols, dtype=float).T           # (2 + 7 k, N)
         self.lo, self.hi = arr[0], arr[1]
         k = (arr.shape[0] - 2) // 7
-        self.sets = [arr[2 + 7 * j: 9 + 7 * j] for j in range(k)]
+        self.n_sets = k
         # All k sets at once: each breakpoint and slope as one (k, N) array, and
         # (peak, 1) as (2, k, N), so that one product gives m * peak and m.
         per = arr[2:].reshape(k, 7, -1).transpose(1, 0, 2)
@@ -81,8 +81,8 @@ class BatchHeightPair:
         self.hi = np.concatenate([wide(first.hi), wide(second.hi)])
         # Rows (k1 + k2, N): set j of each part with one, j = 0, 1, ...; the
         # sums add row group j at step j (both parts: a (2, 2, N) slice).
-        order = [(p, j) for j in range(max(len(first.sets), len(second.sets)))
-                 for p in (0, 1) if j < len(parts[p].sets)]
+        order = [(p, j) for j in range(max(first.n_sets, second.n_sets))
+                 for p in (0, 1) if j < parts[p].n_sets]
         self._part_of_row = np.array([p for p, _ in order])
         rows = lambda name: np.stack([wide(getattr(parts[p], name)[j]) for p, j in order])  # noqa: E731
         self._a, self._b, self._c, self._d, self._ir, self._if = (
