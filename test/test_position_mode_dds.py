@@ -232,7 +232,11 @@ def test_sim_imu_at_hover_reads_plus_g_in_base_link_with_the_pose_stamps(ros, ho
     assert m.orientation.w == pytest.approx(1.0)
     assert (m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z) == (0.0, 0.0, 0.0)
     assert list(m.orientation_covariance) == [0.0] * 9  # "covariance unknown"
-    # every imu sample has a pose of the same stamp (the last ones' poses may be in flight)
-    stamps = [key(i.header.stamp) for i in imu.msgs if key(i.header.stamp) <= max(pose_stamps)]
+    # every imu sample has a pose of the same stamp. The two listeners match the sim at
+    # different moments and the streams are volatile, so only the stamps both of them
+    # were matched for count: the first poses may come after the first imu samples, and
+    # the last poses may still be in flight.
+    lo, hi = min(pose_stamps), max(pose_stamps)
+    stamps = [key(i.header.stamp) for i in imu.msgs if lo <= key(i.header.stamp) <= hi]
     assert stamps and all(s in pose_stamps for s in stamps)
     assert len(set(stamps)) == len(stamps)  # one per step
