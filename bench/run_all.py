@@ -354,8 +354,17 @@ def markdown(r: dict) -> str:
             L.append(f"| {k} | {f(s['rss_mb_start'][k], 1)} | {f(s['rss_mb_end'][k], 1)} | "
                      f"{f(s['rss_growth_mb'][k], 2)} | {f(s['cpu_pct'][k], 1)} % |")
         tw = s["timing_windows"]
-        L += ["", f"Missed cycles {s['missed_cycles']} of {s['sim_cycles']} ({f(s['missed_pct'], 3)} %, target "
-              f"< 0.1 %: {ok(s['met']['missed'])}); worst 10 s window p99 {f(tw['worst_p99_ms'], 3)} ms, "
+        fl = s.get("floor")
+        if fl is None:   # a soak.json from before the floor was measured beside it
+            miss = f"({f(s['missed_pct'], 3)} %, target < 0.1 %: {ok(s['met']['missed'])})"
+        else:
+            miss = (f"({f(s['missed_pct'], 3)} %); a bare sleep loop at 500 Hz in the same window "
+                    f"(bench/sleep_floor.py, the machine's floor) missed {fl['missed']} of "
+                    f"{fl['cycles']} ({f(fl['missed_pct'], 3)} %, worst period "
+                    f"{f(fl['worst_ms'], 1)} ms), so the nodes' own share is "
+                    f"{f(s['missed_over_floor_pct'], 3)} % (target < 0.1 %: {ok(s['met']['missed'])})")
+        L += ["", f"Missed cycles {s['missed_cycles']} of {s['sim_cycles']} {miss}; worst 10 s window "
+              f"p99 {f(tw['worst_p99_ms'], 3)} ms, "
               f"max {f(tw['max_ms'], 1)} ms, worst rate {f(tw['worst_rate_hz'])} Hz; altitude messages "
               f"received {s['altitude_received']} of {s['altitude_expected']} (dropped {s['dropped']}). "
               f"Memory: {ok(s['met']['rss'])}.", ""]

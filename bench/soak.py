@@ -6,15 +6,21 @@ Reports, per node, resident memory (VmRSS from /proc) after the warm-up and
 at the end, and its growth; the sim's missed cycles over the soak (from its
 periodic ``timing:`` log, cumulative counter, period > 1.5 nominal);
 dropped messages (altitude samples a listener in this process received vs
-the count the stamps' span implies). Targets: growth < 5 MB per node,
-missed < 0.1 % of cycles. Writes bench/soak.json; run_all.py folds it into
-results.md when present. Not part of the default run.
+the count the stamps' span implies); and, for the same window, the machine's
+own floor: a bare sleep loop at the same period in a process of its own
+(bench/sleep_floor.py), counted the same way. Targets: growth < 5 MB per
+node; the nodes' own missed cycles, the sim's minus the floor's, < 0.1 % of
+cycles (on a machine whose floor is ~0, as the AMD one, that is the sim's
+missed < 0.1 %; on this Intel VM a bare loop alone misses 0.05-0.3 %).
+Writes bench/soak.json; run_all.py folds it into results.md when present.
+Not part of the default run.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -48,6 +54,9 @@ def main(argv=None) -> int:
             lis.alt.clear(), lis.cmd.clear()
             rss0 = {n: rss_mb(p.pid) for n, p in procs.items()}
             cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
+            floor = subprocess.Popen([sys.executable, str(BENCH / "sleep_floor.py"),
+                                      "--seconds", f"{args.minutes * 60.0:g}"],
+                                     stdout=subprocess.PIPE, text=True)
             t0, w0 = time.monotonic(), time.time()
             end = t0 + args.minutes * 60.0
             samples = []
@@ -67,6 +76,8 @@ def main(argv=None) -> int:
             rss1 = {n: rss_mb(p.pid) for n, p in procs.items()}
             cpu1 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
             alive = {n: p.alive() for n, p in procs.items()}
+            floor_out, _ = floor.communicate(timeout=60.0)
+            res["floor"] = json.loads(floor_out)
         finally:
             lis.close()
             for p in procs.values():
@@ -95,11 +106,16 @@ def main(argv=None) -> int:
         "dropped": expected - count, "dropped_pct": 100.0 * (expected - count) / expected if expected else None,
         "rss_samples": samples,
     })
-    res["targets"] = {"rss_growth_mb_lt": 5.0, "missed_pct_lt": 0.1}
+    # the nodes' own share: what the sim missed beyond the bare loop in the same window
+    res["missed_over_floor_pct"] = (res["missed_pct"] - res["floor"]["missed_pct"]
+                                    if res["missed_pct"] is not None else None)
+    res["targets"] = {"rss_growth_mb_lt": 5.0, "missed_over_floor_pct_lt": 0.1}
     res["met"] = {"rss": all(v is not None and v < 5.0 for v in res["rss_growth_mb"].values()),
-                  "missed": res["missed_pct"] is not None and res["missed_pct"] < 0.1}
+                  "missed": res["missed_over_floor_pct"] is not None
+                  and res["missed_over_floor_pct"] < 0.1}
     args.out.write_text(json.dumps(res, indent=1))
-    log(f"soak: rss growth {res['rss_growth_mb']}, missed {missed}/{cycles}, dropped {res['dropped']}; "
+    log(f"soak: rss growth {res['rss_growth_mb']}, missed {missed}/{cycles} (bare loop: "
+        f"{res['floor']['missed']}/{res['floor']['cycles']}), dropped {res['dropped']}; "
         f"wrote {args.out}")
     return 0
 
