@@ -112,3 +112,65 @@ def test_batch_accelerometer_at_rest_on_the_ground_and_in_hover():
     batch.reset((0.0, 0.0, 3.0))
     batch.step(np.full(2, hover_rotor_speed_rad_s(p)), np.zeros((2, 3)), DT)
     assert_allclose(batch.specific_force_flu_m_s2, [[0.0, 0.0, p.gravity_m_s2]] * 2, atol=1e-9)
+
+
+class _AlwaysFull(BatchQuadSim):
+    """A BatchQuadSim that never takes the vertical-flight path (the reference)."""
+
+    def _set_state_t(self, s):
+        super()._set_state_t(s)
+        self._level = False
+
+
+def _bits(a) -> bytes:
+    return np.ascontiguousarray(a).tobytes()
+
+
+@pytest.mark.parametrize("tau_s, scaled, start_z_m", [(0.0, False, 0.0), (0.05, False, 2.0),
+                                                      (0.05, True, 0.0), (0.0, True, 3.0)])
+def test_vertical_flight_path_gives_the_full_equations_bits(tau_s, scaled, start_z_m):
+    """Level, still vehicles in vertical wind step on rows 2 and 8 only: every bit
+    of the state (signed zeros too), the contact flags, rotor speeds and the
+    accelerometer equal the full 12-state RK4's, through lift-off, a gust, a
+    touch-down, then a side gust and a per-rotor command (which leave it)."""
+    p = dataclasses.replace(QuadParams(), motor_time_constant_s=tau_s)
+    n = 4
+    kw = dict(mass_scale=np.array([1.0, 1.1, 0.93, 1.0]),
+              thrust_scale=np.array([1.0, 0.97, 1.04, 1.02])) if scaled else {}
+    fast, full = BatchQuadSim(p, n, **kw), _AlwaysFull(p, n, **kw)
+    for sim in (fast, full):
+        sim.reset((-1.0, 0.0, start_z_m), yaw_enu_rad=0.3)
+    rng = np.random.default_rng(7)
+    hover = hover_rotor_speed_rad_s(p)
+    vertical_steps = 0
+    for k in range(2400):
+        w = hover * (1.08 if k < 600 else 0.9 if k < 1200 else 1.0) + 20.0 * rng.standard_normal(n)
+        wind = np.zeros((n, 3))
+        if 300 <= k < 700:
+            wind[:, 2] = np.linspace(-4.0, 4.0, n)
+        if k >= 2000:
+            wind[:, 0] = 1.5                          # leaves vertical flight
+        if k >= 2200:
+            w = np.repeat(w[:, None], 4, axis=1) + np.array([3.0, 0.0, -3.0, 0.0])
+        vertical_steps += fast._level and k < 2000
+        fast.step(w, wind, DT)
+        full.step(w, wind, DT)
+        assert _bits(fast.state) == _bits(full.state), f"step {k}"
+        assert _bits(fast.on_ground) == _bits(full.on_ground), f"step {k}"
+    assert vertical_steps == 2000                     # it did fly the vertical path
+    assert not fast._level                            # and left it with the side gust
+    assert _bits(fast.rotor_speeds_rad_s) == _bits(full.rotor_speeds_rad_s)
+    assert _bits(fast.specific_force_flu_m_s2) == _bits(full.specific_force_flu_m_s2)
+
+
+def test_batch_state_is_a_read_only_view_and_setting_it_is_checked_for_level():
+    sim = BatchQuadSim(QuadParams(), 2)
+    with pytest.raises(ValueError):
+        sim.state[0, 2] = -1.0                        # read-only: set the whole state
+    s = np.array(sim.state)
+    s[1, 3] = 0.1                                     # vehicle 1 rolled
+    sim.state = s
+    assert not sim._level
+    assert sim.state[1, 3] == 0.1
+    sim.reset()
+    assert sim._level

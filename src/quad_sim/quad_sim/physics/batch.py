@@ -35,6 +35,9 @@ __all__ = ["BatchQuadSim", "derivatives_batch"]
 
 _ENU_TO_CORE = np.array([1.0, -1.0, -1.0])  # the rotation by pi about x (see frames)
 _ENU_TO_CORE_T = _ENU_TO_CORE[:, None]
+# State rows that stay exactly zero in vertical flight (level, no lateral or
+# angular motion): roll, pitch, vx, vy, p, q, r. Position x, y and yaw may be anything.
+_LEVEL_ROWS = np.array([3, 4, 6, 7, 9, 10, 11])
 
 
 def derivatives_batch(states, rotor_speeds_sq, wind_core, params: QuadParams):
@@ -203,14 +206,16 @@ class BatchQuadSim:
         (level by default), rotors at the minimum speed, as ``QuadSim.reset``
         (resting if on the ground; the rotor thrust scale is kept)."""
         x0, y0, z0 = position_enu_m
-        self.state = np.zeros((self.n, 12))          # core frame, see dynamics
-        self.state[:, 0], self.state[:, 1], self.state[:, 2] = x0, -y0, -z0
         for col, angle in ((3, roll_rad), (4, -pitch_rad), (5, -yaw_enu_rad)):
             if not math.isfinite(angle) or (col == 4 and not abs(angle) < 0.5 * math.pi):
                 raise ValueError(f"reset: roll, pitch, yaw = {roll_rad!r}, {pitch_rad!r}, "
                                  f"{yaw_enu_rad!r}: expected finite angles, |pitch| < pi/2")
+        s = np.zeros((12, self.n))                   # core frame, see dynamics (transposed)
+        s[0], s[1], s[2] = x0, -y0, -z0
+        for col, angle in ((3, roll_rad), (4, -pitch_rad), (5, -yaw_enu_rad)):
             if angle != 0.0:                         # a level start keeps +0.0 as before
-                self.state[:, col] = angle
+                s[col] = angle
+        self._set_state_t(s)
         self.on_ground = np.full(self.n, self._ground and -z0 >= 0.0)
         # The rotor speeds: while all four rotors of every vehicle turn alike
         # (commands of shape (n,), no rotor fault) one speed per vehicle,
@@ -232,12 +237,21 @@ class BatchQuadSim:
     @property
     def state(self) -> np.ndarray:
         """Core-frame states, shape (n, 12) (see dynamics). Kept transposed,
-        (12, n), for the stepper: this is a view of that array."""
-        return self._s.T
+        (12, n), for the stepper: this is a read-only view of that array (set
+        it, do not change it in place)."""
+        v = self._s.T
+        v.flags.writeable = False
+        return v
 
     @state.setter
     def state(self, value) -> None:
-        self._s = np.array(np.asarray(value, dtype=float).T, order="C")
+        self._set_state_t(np.array(np.asarray(value, dtype=float).T, order="C"))
+
+    def _set_state_t(self, s: np.ndarray) -> None:
+        """Store the transposed state ``s`` (12, n) and whether every vehicle is
+        level and still (see :meth:`_step_vertical`)."""
+        self._s = s
+        self._level = not np.count_nonzero(s[_LEVEL_ROWS])
 
     @property
     def rotor_speeds_rad_s(self) -> np.ndarray:
@@ -373,11 +387,17 @@ class BatchQuadSim:
             wm = wc + dw * self._lag_ah
             w1 = wc + dw * self._lag_a
             t0 = self._w_terms
-            if t0 is None:
+            if self._level and not np.count_nonzero(wind_t[0:2]):
+                self._step_vertical(wc, wm, w1, t0, wind_t, h)
+                return
+            if t0 is None or t0[1] is None:
                 t0 = self._rotor_terms(w_act * w_act)
             tm, t1 = self._rotor_terms(wm * wm), self._rotor_terms(w1 * w1)
         else:
             w1 = wc
+            if self._level and not np.count_nonzero(wind_t[0:2]):
+                self._step_vertical(wc, wc, wc, None, wind_t, h)
+                return
             t0 = tm = t1 = self._rotor_terms(wc * wc)
         s = self._s
         h2, h6 = 0.5 * h, h / 6.0
@@ -409,6 +429,67 @@ class BatchQuadSim:
                 new[2, down] = 0.0
                 new[6:, down] = 0.0
             self.on_ground = down if resting is None else np.where(resting, og, down)
-        self._s = new if resting is None else np.where(resting, s, new)
+        self._set_state_t(new if resting is None else np.where(resting, s, new))
+        self._w_vec, self._w_terms = w1, t1
+        self._last_wind = wind_t.T
+
+    def _thrust_terms(self, u):
+        """The thrust term of :meth:`_rotor_terms` alone, (b/m (u + u + u + u), None):
+        in level flight with all rotors alike the torque terms are zero."""
+        return self._eq.b_m * ((us := u if self._exact else u * self._u_scale1) + us + us + us), None
+
+    def _step_vertical(self, wc, wm, w1, t0, wind_t, h: float) -> None:
+        """:meth:`_step_uniform` while every vehicle is level and still (roll,
+        pitch, vx, vy, p, q, r exactly zero) and the wind has no horizontal part:
+        sin and cos of the stage angles are then exactly 0 and 1, the torque and
+        horizontal rows of the derivatives exactly zero, and the state stays level,
+        so only altitude and vertical speed (rows 2 and 8) move. They get the
+        same operations as in the full equations (row 8: (drag + g) - b/m sum u,
+        a_t cos(phi) cos(theta) being a_t), so every bit of the state is the one
+        :meth:`_step_uniform` gives (a level row set to -0.0 reads +0.0 after a
+        step), at about a third of the numpy calls."""
+        if wm is wc:                                 # no motor lag: one speed for all stages
+            t1 = self._thrust_terms(wc * wc)
+            a0 = am = a1 = t1[0]
+        else:                                        # t0: the last step's t1 (None: not known)
+            w0 = self._w_vec
+            a0 = (t0 if t0 is not None else self._thrust_terms(w0 * w0))[0]
+            am, t1 = self._thrust_terms(wm * wm)[0], self._thrust_terms(w1 * w1)
+            a1 = t1[0]
+        eq, fix = self._eq, None if self._exact else self._drag_fix_t
+        wz, g, kz = wind_t[2], eq.g, eq.kvec[2]
+
+        def accel(vz, a_t):
+            rel = wz - vz
+            drag = rel * np.abs(rel) * kz
+            acc = (drag + g) - a_t
+            return acc if fix is None else acc + fix * drag
+
+        s = self._s
+        h2, h6 = 0.5 * h, h / 6.0
+        vz = s[8]
+        a1v = accel(vz, a0)
+        og = self.on_ground
+        resting = og & (a1v >= 0.0) if np.count_nonzero(og) else None
+        if resting is not None and not np.count_nonzero(resting):
+            resting = None
+        vz2 = vz + h2 * a1v
+        a2v = accel(vz2, am)
+        vz3 = vz + h2 * a2v
+        a3v = accel(vz3, am)
+        vz4 = vz + h * a3v
+        a4v = accel(vz4, a1)
+        new = s + 0.0                                # rows other than 2 and 8: s + (+-0)
+        new[2] = s[2] + h6 * (vz + 2.0 * (vz2 + vz3) + vz4)
+        new[8] = vz + h6 * (a1v + 2.0 * (a2v + a3v) + a4v)
+        if self._ground:
+            down = new[2] >= 0.0
+            if resting is not None:
+                down &= ~resting
+            if np.count_nonzero(down):
+                new[2, down] = 0.0
+                new[6:, down] = 0.0
+            self.on_ground = down if resting is None else np.where(resting, og, down)
+        self._s = new if resting is None else np.where(resting, s, new)   # still level
         self._w_vec, self._w_terms = w1, t1
         self._last_wind = wind_t.T
