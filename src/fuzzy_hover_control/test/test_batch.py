@@ -84,3 +84,53 @@ def test_batch_five_sets_equal_scalar(gust):
     for i in range(2):
         assert_allclose(tr.altitude_m[:, i], ref.altitude_m, rtol=0, atol=1e-9)
     assert np.array_equal(tr.saturated[:, 0], ref.saturated)
+
+
+def _same_bits_as_scalar(batch_out: np.ndarray, scalar_out: list) -> None:
+    ref = np.array(scalar_out, dtype=float)
+    np.testing.assert_array_equal(batch_out, ref)                  # NaN where NaN
+    real = ~np.isnan(ref)
+    assert np.array_equal(np.signbit(batch_out[real]), np.signbit(ref[real]))   # +-0 too
+
+
+@pytest.mark.parametrize("preset", ["default", "tuned", "five_three"])
+def test_batch_pd_parts_equal_the_scalar_systems_at_every_input(preset):
+    """The batch P and D parts (one pass for both, finite shoulders, clip by
+    maximum/minimum) give each scalar system's output to the bit: at and
+    between every breakpoint, at the range ends and beyond, +-0, +-inf, NaN,
+    vehicles with different sets side by side."""
+    from fuzzy_hover_control.flight.controllers import FuzzyPDParams, build_fuzzy_parts
+    from fuzzy_hover_control.mission.params_file import load_preset
+    config = Path(__file__).resolve().parents[3] / "config"
+    p = {"default": FuzzyPDParams(), "tuned": load_preset(config / "fuzzy_pd_tuned.yaml"),
+         "five_three": FuzzyPDParams(error_range_m=6.0, error_points_m=(-2.0, -0.3, 0.0, 0.8, 6.0),
+                                     p_output_range_rad_s=300.0,
+                                     p_output_points_rad_s=(-300.0, -150.0, 0.0, 120.0, 250.0))}[preset]
+    q = dataclasses.replace(p, error_range_m=p.error_range_m * 1.5)
+    fp, fd = build_fuzzy_parts(p)
+    fq, fdq = build_fuzzy_parts(q)
+
+    def probes(system):
+        pts = [v for s in system.input_sets for v in (s.a, s.b, s.c, s.d) if np.isfinite(v)]
+        lo, hi = system.input_range
+        grid = np.linspace(2 * lo, 2 * hi, 41)
+        near = [np.nextafter(v, d) for v in pts + [lo, hi] for d in (-np.inf, np.inf)]
+        return np.array(sorted(set(pts + [lo, hi] + near + list(grid)))
+                        + [0.0, -0.0, np.inf, -np.inf, np.nan])
+
+    def scalar(system, x):
+        # the scalar system refuses a non-finite input: the batch clips +-inf into the
+        # input range (the scalar's output there) and passes NaN through
+        if np.isnan(x):
+            return np.nan
+        lo, hi = system.input_range
+        return system(float(min(max(x, lo), hi)) if np.isinf(x) else float(x))
+
+    e, r = probes(fp), probes(fd)
+    m = max(len(e), len(r))
+    e, r = np.resize(e, m), np.resize(r, m)[::-1].copy()
+    # vehicles alternate between p's and q's sets (q: another error range, same shape)
+    ctl = BatchFuzzyPD(m, [p if i % 2 == 0 else q for i in range(m)])
+    up, ud = ctl._pd_parts(e, r)
+    _same_bits_as_scalar(up, [scalar(fp if i % 2 == 0 else fq, x) for i, x in enumerate(e)])
+    _same_bits_as_scalar(ud, [scalar(fd if i % 2 == 0 else fdq, x) for i, x in enumerate(r)])

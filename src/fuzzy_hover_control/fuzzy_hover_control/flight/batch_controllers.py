@@ -45,6 +45,9 @@ class BatchController:
         self.min_rad_s = float(self.quad.min_rotor_speed_rad_s)
         self.max_rad_s = float(self.quad.max_rotor_speed_rad_s)
         self.cutoff_hz = rate_cutoff_hz
+        # the clamp by maximum/minimum equals the comparisons to the bit (NaN stays
+        # NaN) unless a limit is zero (which of -0.0 and +0.0 is returned)
+        self._clamp_minmax = self.min_rad_s != 0.0 and self.max_rad_s != 0.0
         self.reset()
 
     def reset(self) -> None:
@@ -68,9 +71,14 @@ class BatchController:
         edot = -rate
         e = setpoint - zu
         up, ud, ui = self._parts(t, e, edot)
-        raw = self.hover_rad_s + up + ud + ui
-        w = np.where(raw < self.min_rad_s, self.min_rad_s,
-                     np.where(raw > self.max_rad_s, self.max_rad_s, raw))
+        raw = self.hover_rad_s + up + ud
+        if not (isinstance(ui, float) and ui == 0.0 and self.min_rad_s > 0.0):
+            raw = raw + ui   # (+ 0.0 only turns -0.0 into +0.0: both clamp to min_rad_s > 0)
+        if self._clamp_minmax:
+            w = np.minimum(np.maximum(raw, self.min_rad_s), self.max_rad_s)
+        else:
+            w = np.where(raw < self.min_rad_s, self.min_rad_s,
+                         np.where(raw > self.max_rad_s, self.max_rad_s, raw))
         sat = raw != w
         self._after(t, e, sat)
         self._sent(w)

@@ -113,6 +113,11 @@ class BatchRate:
             else:
                 rate = np.where(dt > self.max_gap_s, raw,
                                 self.rate + (1.0 - np.exp(-dt / self.tau)) * (raw - self.rate))
+        if started and np.count_nonzero(ok) == ok.size:   # every sample new: take them all
+            self.rate = rate
+            self.t, self.x = np.array(t, dtype=float), np.array(x, dtype=float)
+            self._t_all = self.t
+            return self.rate
         self.rate = np.where(ok, rate, self.rate)
         self.t = np.where(upd, t, self.t)
         self.x = np.where(upd, x, self.x)

@@ -24,6 +24,34 @@ def _mu(x, a, b, c, d, inv_rise, inv_fall):
                                  np.where(x <= c, 1.0, (d - x) * inv_fall)))
 
 
+def _mu_finite(x, a, b, c, d, inv_rise, inv_fall):
+    """:func:`_mu` where no branch can compute inf * 0 (see :func:`_finite_shoulders`).
+
+    Outside the support the edge that faces x is negative (x < a: (x - a) / (b - a);
+    x > d: (d - x) / (d - c)) or, for a vertical edge, -0.0, so ``maximum(0, edge)``
+    is the 0 of the scalar ``mu`` with three numpy calls fewer. The value is the
+    scalar's; only a zero may come out as -0.0, which the sums of m and m * peak,
+    started from +0.0, cannot tell from +0.0."""
+    return np.maximum(0.0, np.where(x < b, (x - a) * inv_rise,
+                                    np.where(x <= c, 1.0, (d - x) * inv_fall)))
+
+
+def _finite_shoulders(lo, hi, a, b, c, d):
+    """The breakpoints with a shoulder's infinite ends made finite, and whether
+    that leaves no inf in any branch of :func:`_mu`; the inputs are clipped to
+    [lo, hi] (rows of a, b, c, d broadcast against lo and hi).
+
+    A left shoulder (a = b = -inf) gets a = lo - 1 and a right one (c = d =
+    +inf) d = hi + 1: every clipped input (and NaN) compares the same, the
+    branches they feed ((x - a) * 0, (d - x) * 0) are never selected, and they
+    no longer compute inf * 0, so no floating-point state needs changing per call."""
+    a = np.where(np.isneginf(a) & np.isneginf(b), np.broadcast_to(lo - 1.0, a.shape), a)
+    d = np.where(np.isposinf(c) & np.isposinf(d), np.broadcast_to(hi + 1.0, d.shape), d)
+    finite = bool(np.all(np.isfinite(a)) and np.all(np.isfinite(d))
+                  and np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)))
+    return a, d, finite
+
+
 class BatchHeightMamdani:
     """N height-defuzzified :class:`.mamdani.SisoMamdani` of one shape (the same
     number of rules) evaluated at once, one input each: ``part(x)`` with x (N,)."""
@@ -89,6 +117,13 @@ class BatchHeightPair:
             rows(name) for name in ("_a", "_b", "_c", "_d", "_ir", "_if"))
         self._peak_one = np.stack([np.stack([wide(parts[p]._peak_one[i][j]) for p, j in order])
                                    for i in (0, 1)])
+        # Inputs are clipped to [lo, hi]: shoulders' infinite ends made finite (no
+        # errstate per call), and the clip by maximum/minimum (equal to the bit to
+        # the comparisons when no bound is zero: no -0.0 / +0.0 choice).
+        lo_r, hi_r = self.lo.reshape(2, -1)[self._part_of_row], self.hi.reshape(2, -1)[self._part_of_row]
+        self._a, self._d, self._finite = _finite_shoulders(lo_r, hi_r, self._a, self._b,
+                                                           self._c, self._d)
+        self._clip_minmax = bool(np.all(self.lo != 0.0) and np.all(self.hi != 0.0))
         self._steps: list[tuple[int, int]] = []      # (first row, part; -1: both parts)
         r = 0
         while r < len(order):
@@ -98,9 +133,13 @@ class BatchHeightPair:
 
     def __call__(self, x1, x2):
         x = np.concatenate([x1, x2])
-        x = np.where(x < self.lo, self.lo, np.where(x > self.hi, self.hi, x))
+        if self._clip_minmax:
+            np.minimum(np.maximum(x, self.lo, out=x), self.hi, out=x)
+        else:
+            x = np.where(x < self.lo, self.lo, np.where(x > self.hi, self.hi, x))
         xr = x.reshape(2, -1)[self._part_of_row]
-        m = _mu(xr, self._a, self._b, self._c, self._d, self._ir, self._if)
+        m = (_mu_finite if self._finite else _mu)(xr, self._a, self._b, self._c, self._d,
+                                                  self._ir, self._if)
         mp = m * self._peak_one                      # (2, k1 + k2, N): m * peak and m
         acc = 0.0 + mp[:, 0:2]                       # (2, 2, N): (num, den) x (first, second)
         for r, p in self._steps[1:]:

@@ -374,7 +374,10 @@ class BatchQuadSim:
         vehicle instead of four equal ones, the rotor terms of each squared speed
         computed once (the first stage's are the last step's fourth's)."""
         w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
-        wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
+        if w_min != 0.0 and w_max != 0.0:   # the same bits as the comparisons (NaN stays NaN)
+            wc = np.minimum(np.maximum(w, w_min), w_max)
+        else:                               # (a zero limit: which of -0.0 and +0.0)
+            wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
         wind_t = np.multiply(np.asarray(wind_enu_m_s, dtype=float).T, _ENU_TO_CORE_T,
                              out=np.empty((3, self.n)))
         if self._tau > 0.0:
@@ -453,6 +456,7 @@ class BatchQuadSim:
             a0 = am = a1 = t1[0]
         else:                                        # t0: the last step's t1 (None: not known)
             w0 = self._w_vec
+            assert w0 is not None                    # (the uniform path keeps one speed)
             a0 = (t0 if t0 is not None else self._thrust_terms(w0 * w0))[0]
             am, t1 = self._thrust_terms(wm * wm)[0], self._thrust_terms(w1 * w1)
             a1 = t1[0]
