@@ -1,6 +1,7 @@
 """Issue 19, item 4: the Monte-Carlo sweep and a tuning generation on 1 and 2
 Dask workers (mission/parallel.py), the speed-up, the overhead per task and
-the throughput per worker.
+the throughput per worker. A generation is timed three times on each
+executor and the fastest run kept (all runs are in parallel.json).
 
     bash tools/with_env.sh python bench/parallel.py [--draws 1000]   # -> bench/parallel.json
 
@@ -76,12 +77,54 @@ def _generation(ex, popsize: int, robust_draws: int) -> tuple[float, list, int]:
     return time.perf_counter() - t0, tuner.de.energies.tolist(), tuner.population_size
 
 
+def _fleet_work(_=None) -> float:
+    """A fixed piece of batch flying (60 vehicles, a 20 s climb): its wall time [s]."""
+    from fuzzy_hover_control.mission import fleet
+    t0 = time.perf_counter()
+    fleet.throughput(60, 20.0)
+    return time.perf_counter() - t0
+
+
+def machine_floor(repeats: int = 3) -> dict:
+    """What this machine gives two processes at once, measured beside the sweep: the
+    same fixed batch work alone and in two processes together (best of ``repeats``
+    each); speed-up = 2 x alone / together. No scheduler, no split, nothing
+    shared: the ceiling for any 2-worker speed-up in this run (on a VM whose
+    vCPUs share a host core, or a busy host, it falls well below 2)."""
+    import multiprocessing as mp
+    alone = min(_fleet_work() for _ in range(repeats))
+    with mp.get_context("spawn").Pool(2) as pool:
+        pool.map(_fleet_work, [0, 0])                        # start and warm both
+        together = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            pool.map(_fleet_work, [0, 0], chunksize=1)
+            together.append(time.perf_counter() - t0)
+    best = min(together)
+    return {"alone_s": alone, "together_s": best, "together_runs_s": together,
+            "speedup": 2.0 * alone / best}
+
+
+def _best_of(repeats: int, ex, *a):
+    """The fastest of ``repeats`` timed runs of ``_generation`` (this host moves a
+    5-second run by 10-25 % from one run to the next; the minimum is the least
+    disturbed one, taken alike for 1 and 2 workers), checked to give the same costs."""
+    runs = [_timed(ex, _generation, *a) for _ in range(repeats)]
+    if any(r[0][1] != runs[0][0][1] for r in runs):
+        raise RuntimeError("a repeated generation gave other costs")
+    best = min(runs, key=lambda r: r[1])
+    return best[0], best[1], best[2], [round(r[1], 3) for r in runs]
+
+
 def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
-        overhead_tasks: int = 200) -> dict:
+        overhead_tasks: int = 200, large_popsize: int = 10, repeats: int = 3) -> dict:
     from fuzzy_hover_control.mission import parallel
     from fuzzy_hover_control.mission.robustness import CHUNK
     out: dict = {"draws": draws, "popsize": popsize, "robust_draws": robust_draws,
+                 "generation_repeats": repeats,
                  "load_avg_at_start": list(os.getloadavg()), "by_workers": {}}
+    out["machine_floor"] = machine_floor()
+    log(f"parallel: machine floor, two processes at once: {out['machine_floor']['speedup']:.2f}x")
     for workers in (1, 2):
         t0 = time.perf_counter()
         ex = parallel.make_executor(workers)
@@ -90,8 +133,14 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
             log(f"parallel: {workers} worker(s), sweep of {draws} draws")
             (_, table), sweep_s, sweep_cpu = _timed(ex, _sweep, draws)
             log(f"parallel: {workers} worker(s), sweep {sweep_s:.1f} s; one tuning generation")
-            (_, costs, size), gen_s, gen_cpu = _timed(ex, _generation, popsize, robust_draws)
+            (_, costs, size), gen_s, gen_cpu, gen_runs = _best_of(repeats, ex, popsize, robust_draws)
             log(f"parallel: {workers} worker(s), generation {gen_s:.1f} s")
+            # the same generation with twice the candidates: the batch's fixed cost per
+            # step (numpy's per-call cost, paid again by each worker's slice) is then
+            # shared by twice the vehicles
+            (_, costs_l, size_l), gen_l_s, _, gen_l_runs = _best_of(repeats, ex, large_popsize,
+                                                                    robust_draws)
+            log(f"parallel: {workers} worker(s), generation of {size_l} {gen_l_s:.1f} s")
             over = None
             if workers > 1:
                 ex.map(_noop, list(range(20)))                 # warm
@@ -102,6 +151,8 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
             ex.close()
         out["by_workers"][str(workers)] = {"cluster_start_s": start_s, "sweep_s": sweep_s,
                                       "generation_s": gen_s, "overhead_per_task_s": over,
+                                      "generation_large_s": gen_l_s, "costs_large": costs_l,
+                                      "generation_runs_s": gen_runs, "generation_large_runs_s": gen_l_runs,
                                       # CPU the flying got: cores' worth = cpu / wall
                                       "sweep_cpu_s": sweep_cpu, "generation_cpu_s": gen_cpu,
                                       "table": table, "costs": costs}
@@ -113,6 +164,9 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
         population=size, sweep_tasks=tasks, generation_tasks=2,
         identical_sweep_table=one["table"] == two["table"],
         identical_generation_costs=one["costs"] == two["costs"],
+        population_large=size_l,
+        identical_generation_large_costs=one["costs_large"] == two["costs_large"],
+        speedup_generation_large=one["generation_large_s"] / two["generation_large_s"],
         speedup_sweep=one["sweep_s"] / two["sweep_s"],
         speedup_generation=one["generation_s"] / two["generation_s"],
         # what the run got of the machine: cores' worth of CPU during the 2-worker sweep
@@ -127,6 +181,7 @@ def run(draws: int = 1000, popsize: int = 5, robust_draws: int = 16,
         throughput_1worker_vehicles_per_s=vehicles / one["sweep_s"])
     for k in ("1", "2"):
         del out["by_workers"][k]["table"], out["by_workers"][k]["costs"]
+        del out["by_workers"][k]["costs_large"]
     return out
 
 

@@ -148,16 +148,27 @@ def parallel_rows(p: dict) -> list:
     one, two = p["by_workers"]["1"], p["by_workers"]["2"]
     per_worker = p["throughput_per_worker_vehicles_per_s"]
     load = ", ".join(f"{x:.2f}" for x in p["load_avg_at_start"])
-    return [f"### Monte-Carlo and tuning on Dask workers (issue 19; load average at start {load})",
+    rows = [f"### Monte-Carlo and tuning on Dask workers (issue 19; load average at start {load})",
             "", "| work | 1 worker [s] | 2 workers [s] | speed-up (target >= 1.7x) | same answer |",
             "|---|---|---|---|---|",
             f"| sweep, {p['draws']} draws x 5 controllers ({p['sweep_tasks']} tasks) | "
             f"{one['sweep_s']:.1f} | {two['sweep_s']:.1f} | {p['speedup_sweep']:.2f}x "
             f"{ok(p['speedup_sweep'] >= 1.7)} | {f(p['identical_sweep_table'])} |",
             f"| tuning generation, {p['population']} candidates x (2 scenarios + "
-            f"{p['robust_draws']} draws) ({p['generation_tasks']} tasks) | {one['generation_s']:.1f} | "
+            f"{p['robust_draws']} draws) ({p['generation_tasks']} tasks; fastest of "
+            f"{p.get('generation_repeats', 1)} runs) | {one['generation_s']:.1f} | "
             f"{two['generation_s']:.1f} | {p['speedup_generation']:.2f}x "
-            f"{ok(p['speedup_generation'] >= 1.7)} | {f(p['identical_generation_costs'])} |",
+            f"{ok(p['speedup_generation'] >= 1.7)} | {f(p['identical_generation_costs'])} |"]
+    rows += ([f"| the same with {p['population_large']} candidates (a bigger generation; no target) | "
+              f"{one['generation_large_s']:.1f} | {two['generation_large_s']:.1f} | "
+              f"{p['speedup_generation_large']:.2f}x | {f(p['identical_generation_large_costs'])} |"]
+             if "speedup_generation_large" in p else [])
+    mf = p.get("machine_floor")
+    if mf:
+        rows.append(f"| machine floor: the same batch work in two processes at once, nothing shared "
+                    f"(best of {len(mf['together_runs_s'])}) | {mf['alone_s']:.2f} | {mf['together_s']:.2f} "
+                    f"| {mf['speedup']:.2f}x (the ceiling of this run) | - |")
+    return rows + [
             "", f"Overhead per task (no-op tasks on 2 workers): {1e3 * two['overhead_per_task_s']:.1f} ms, "
             f"against {p['sweep_task_s_1worker']:.1f} s of flying per sweep task. Local cluster start: "
             f"{two['cluster_start_s']:.1f} s. Throughput per worker: {per_worker:.1f} vehicle-missions "

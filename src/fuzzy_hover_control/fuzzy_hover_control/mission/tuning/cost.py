@@ -129,9 +129,10 @@ def shape_groups(params: Sequence[FuzzyPDParams]) -> list[list[int]]:
 #: (BATCH_OVERHEAD_VEHICLES + n) vehicle-steps (numpy's per-call cost does not grow
 #: with n). Measured here on the robustness batch's shape (hover_8m_gust 30 s, 16
 #: draws with noise and delay per candidate, 5/3-set candidates; 64 and 960
-#: vehicles, CPU time, 2026-12-15): 160 us per step against 0.60 us per
-#: vehicle-step with the metrics (0.55 without: 290), i.e. 270 vehicles.
-#: Only the split depends on it, never an answer.
+#: vehicles, CPU time): 160 us per step against 0.60 us per vehicle-step with the
+#: metrics, i.e. 270 vehicles (2026-12-15 morning); after the vertical-flight path
+#: and the controllers' cuts 69 us against 0.26 us, 266 vehicles (the nominal
+#: batches: 57 us against 0.16 us). Only the split depends on it, never an answer.
 BATCH_OVERHEAD_VEHICLES = 270.0
 
 
