@@ -71,9 +71,7 @@ class BatchController:
         edot = -rate
         e = setpoint - zu
         up, ud, ui = self._parts(t, e, edot)
-        raw = self.hover_rad_s + up + ud
-        if not (isinstance(ui, float) and ui == 0.0 and self.min_rad_s > 0.0):
-            raw = raw + ui   # (+ 0.0 only turns -0.0 into +0.0: both clamp to min_rad_s > 0)
+        raw = self.hover_rad_s + up + ud + ui
         if self._clamp_minmax:
             w = np.minimum(np.maximum(raw, self.min_rad_s), self.max_rad_s)
         else:

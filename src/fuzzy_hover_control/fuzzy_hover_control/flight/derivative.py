@@ -95,11 +95,11 @@ class BatchRate:
         self.t = np.full(n, np.nan)
         self.x = np.zeros(n)
         self.rate = np.zeros(n)
-        self._t_all: Optional[np.ndarray] = None   # self.t once every vehicle has a sample
+        self._started = False   # every vehicle has had a sample (no first one left)
 
     def update(self, t: np.ndarray, x: np.ndarray) -> np.ndarray:
         dt = t - self.t
-        started = self.t is self._t_all
+        started = self._started
         if started:                                # no first sample left: first is all False
             ok = upd = dt > 0.0
         else:
@@ -116,11 +116,10 @@ class BatchRate:
         if started and np.count_nonzero(ok) == ok.size:   # every sample new: take them all
             self.rate = rate
             self.t, self.x = np.array(t, dtype=float), np.array(x, dtype=float)
-            self._t_all = self.t
             return self.rate
         self.rate = np.where(ok, rate, self.rate)
         self.t = np.where(upd, t, self.t)
         self.x = np.where(upd, x, self.x)
-        if started or not np.count_nonzero(np.isnan(self.t)):   # (an accepted t is a number)
-            self._t_all = self.t
+        if not started:   # (an accepted t is a number)
+            self._started = not np.count_nonzero(np.isnan(self.t))
         return self.rate

@@ -174,14 +174,14 @@ class BatchObserver:
         self.t = np.full(n, np.nan)                                   # last stamp [s]
         self.z, self.v, self.d = np.zeros(n), np.zeros(n), np.zeros(n)  # [m], [m/s], [m/s^2]
         self.w_rad_s = np.full(n, math.sqrt(self.g / self.thrust_per_w2))  # applied speed
-        self._t_all: Optional[np.ndarray] = None   # self.t once every vehicle has a sample
+        self._started = False   # every vehicle has had a sample (no first one left)
 
     def applied(self, w) -> None:
         self.w_rad_s = np.clip(w, self.w_min_rad_s, self.w_max_rad_s)
 
     def update(self, t, z):
         dt = t - self.t
-        started = self.t is self._t_all
+        started = self._started
         if started:                                # no first sample left: first is all False
             new = dt > 0.0
         else:
@@ -209,8 +209,8 @@ class BatchObserver:
         self.v = np.where(new, vn, self.v)
         self.d = np.where(new, dn, self.d)
         self.t = np.where(new, t, self.t) if started else np.where(first | new, t, self.t)
-        if started or not np.count_nonzero(np.isnan(self.t)):   # (an accepted t is a number)
-            self._t_all = self.t
+        if not started:   # (an accepted t is a number)
+            self._started = not np.count_nonzero(np.isnan(self.t))
         return self.z, self.v
 
     def hover_speed_rad_s(self):

@@ -326,11 +326,10 @@ class BatchQuadSim:
         if w.ndim == 1 and self._rotor is None and self._w_vec is not None:
             self._step_uniform(w, wind_enu_m_s, h)
             return
-        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
         if self._w4 is None:                         # from one speed per vehicle to (n, 4)
             self._w4 = self.rotor_speeds_rad_s
             self._w_vec = self._w_terms = None
-        wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
+        wc = self._clamp(w)
         per_rotor = wc.ndim == 2
         if not per_rotor:
             wc = wc[:, None] * np.ones((1, 4))
@@ -373,13 +372,10 @@ class BatchQuadSim:
         and turn alike, no rotor fault: the same operations on one speed per
         vehicle instead of four equal ones, the rotor terms of each squared speed
         computed once (the first stage's are the last step's fourth's)."""
-        w_min, w_max = self.w_min_rad_s, self.w_max_rad_s
-        if w_min != 0.0 and w_max != 0.0:   # the same bits as the comparisons (NaN stays NaN)
-            wc = np.minimum(np.maximum(w, w_min), w_max)
-        else:                               # (a zero limit: which of -0.0 and +0.0)
-            wc = np.where(w < w_min, w_min, np.where(w > w_max, w_max, w))
+        wc = self._clamp(w)
         wind_t = np.multiply(np.asarray(wind_enu_m_s, dtype=float).T, _ENU_TO_CORE_T,
                              out=np.empty((3, self.n)))
+        vertical = self._level and not np.count_nonzero(wind_t[0:2])
         if self._tau > 0.0:
             if h != self._lag_h:
                 self._lag_h = h
@@ -389,31 +385,27 @@ class BatchQuadSim:
             dw = w_act - wc
             wm = wc + dw * self._lag_ah
             w1 = wc + dw * self._lag_a
-            t0 = self._w_terms
-            if self._level and not np.count_nonzero(wind_t[0:2]):
-                self._step_vertical(wc, wm, w1, t0, wind_t, h)
-                return
-            if t0 is None or t0[1] is None:
-                t0 = self._rotor_terms(w_act * w_act)
-            tm, t1 = self._rotor_terms(wm * wm), self._rotor_terms(w1 * w1)
         else:
-            w1 = wc
-            if self._level and not np.count_nonzero(wind_t[0:2]):
-                self._step_vertical(wc, wc, wc, None, wind_t, h)
-                return
+            wm = w1 = wc
+        if vertical:
+            self._step_vertical(wc, wm, w1, wind_t, h)
+            return
+        t0 = self._w_terms
+        if wm is wc:                                 # no motor lag: one speed for all stages
             t0 = tm = t1 = self._rotor_terms(wc * wc)
+        else:
+            if t0 is None or t0[1] is None:          # (none kept, or only the thrust term)
+                w0 = self._w_vec
+                assert w0 is not None
+                t0 = self._rotor_terms(w0 * w0)
+            tm, t1 = self._rotor_terms(wm * wm), self._rotor_terms(w1 * w1)
         s = self._s
         h2, h6 = 0.5 * h, h / 6.0
         deriv, exact, fix = self._eq.derivatives_t, self._exact, self._drag_fix_t
         k1, drag = deriv(s, wind_t, t0)
         if not exact:
             k1[6:9] += fix * drag
-        og = self.on_ground
-        # net force not upward: stays put (None: no vehicle rests; count_nonzero is numpy's
-        # cheapest "any")
-        resting = og & (k1[8] >= 0.0) if np.count_nonzero(og) else None
-        if resting is not None and not np.count_nonzero(resting):
-            resting = None
+        resting = self._resting(k1[8])
         k2, drag = deriv(s + h2 * k1, wind_t, tm)
         if not exact:
             k2[6:9] += fix * drag
@@ -424,6 +416,33 @@ class BatchQuadSim:
         if not exact:
             k4[6:9] += fix * drag
         new = s + h6 * (k1 + 2.0 * (k2 + k3) + k4)
+        self._set_state_t(self._contact(s, new, resting))
+        self._w_vec, self._w_terms = w1, t1
+        self._last_wind = wind_t.T
+
+    def _clamp(self, w):
+        """Rotor commands clamped to the rotor limits [rad/s]. By maximum/minimum:
+        the same bits as the comparisons (NaN stays NaN) unless a limit is 0
+        (then which of -0.0 and +0.0 comes back would differ)."""
+        lo, hi = self.w_min_rad_s, self.w_max_rad_s
+        if lo != 0.0 and hi != 0.0:
+            return np.minimum(np.maximum(w, lo), hi)
+        return np.where(w < lo, lo, np.where(w > hi, hi, w))
+
+    def _resting(self, dvz):
+        """Which vehicles on the ground stay put (their net force, vertical
+        acceleration ``dvz`` of the first stage (core z down), not upward), or
+        None when none rests (count_nonzero is numpy's cheapest "any")."""
+        og = self.on_ground
+        if not np.count_nonzero(og):
+            return None
+        resting = og & (dvz >= 0.0)
+        return resting if np.count_nonzero(resting) else None
+
+    def _contact(self, s, new, resting):
+        """The transposed state after the step: ``new`` (12, n) from the RK4 with
+        the vehicles that reached the ground plane stopped on it (updating
+        ``on_ground``), and the resting ones kept at ``s``."""
         if self._ground:
             down = new[2] >= 0.0
             if resting is not None:
@@ -431,17 +450,15 @@ class BatchQuadSim:
             if np.count_nonzero(down):
                 new[2, down] = 0.0
                 new[6:, down] = 0.0
-            self.on_ground = down if resting is None else np.where(resting, og, down)
-        self._set_state_t(new if resting is None else np.where(resting, s, new))
-        self._w_vec, self._w_terms = w1, t1
-        self._last_wind = wind_t.T
+            self.on_ground = down if resting is None else np.where(resting, self.on_ground, down)
+        return new if resting is None else np.where(resting, s, new)
 
     def _thrust_terms(self, u):
         """The thrust term of :meth:`_rotor_terms` alone, (b/m (u + u + u + u), None):
         in level flight with all rotors alike the torque terms are zero."""
         return self._eq.b_m * ((us := u if self._exact else u * self._u_scale1) + us + us + us), None
 
-    def _step_vertical(self, wc, wm, w1, t0, wind_t, h: float) -> None:
+    def _step_vertical(self, wc, wm, w1, wind_t, h: float) -> None:
         """:meth:`_step_uniform` while every vehicle is level and still (roll,
         pitch, vx, vy, p, q, r exactly zero) and the wind has no horizontal part:
         sin and cos of the stage angles are then exactly 0 and 1, the torque and
@@ -455,7 +472,7 @@ class BatchQuadSim:
             t1 = self._thrust_terms(wc * wc)
             a0 = am = a1 = t1[0]
         else:                                        # t0: the last step's t1 (None: not known)
-            w0 = self._w_vec
+            t0, w0 = self._w_terms, self._w_vec
             assert w0 is not None                    # (the uniform path keeps one speed)
             a0 = (t0 if t0 is not None else self._thrust_terms(w0 * w0))[0]
             am, t1 = self._thrust_terms(wm * wm)[0], self._thrust_terms(w1 * w1)
@@ -473,10 +490,7 @@ class BatchQuadSim:
         h2, h6 = 0.5 * h, h / 6.0
         vz = s[8]
         a1v = accel(vz, a0)
-        og = self.on_ground
-        resting = og & (a1v >= 0.0) if np.count_nonzero(og) else None
-        if resting is not None and not np.count_nonzero(resting):
-            resting = None
+        resting = self._resting(a1v)
         vz2 = vz + h2 * a1v
         a2v = accel(vz2, am)
         vz3 = vz + h2 * a2v
@@ -486,14 +500,6 @@ class BatchQuadSim:
         new = s + 0.0                                # rows other than 2 and 8: s + (+-0)
         new[2] = s[2] + h6 * (vz + 2.0 * (vz2 + vz3) + vz4)
         new[8] = vz + h6 * (a1v + 2.0 * (a2v + a3v) + a4v)
-        if self._ground:
-            down = new[2] >= 0.0
-            if resting is not None:
-                down &= ~resting
-            if np.count_nonzero(down):
-                new[2, down] = 0.0
-                new[6:, down] = 0.0
-            self.on_ground = down if resting is None else np.where(resting, og, down)
-        self._s = new if resting is None else np.where(resting, s, new)   # still level
+        self._s = self._contact(s, new, resting)     # still level: no _set_state_t check
         self._w_vec, self._w_terms = w1, t1
         self._last_wind = wind_t.T
