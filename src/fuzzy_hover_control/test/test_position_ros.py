@@ -63,8 +63,15 @@ def test_trace_setpoint_steps_as_the_headless_run_steps_it():
 
 
 @pytest.mark.parametrize("kind", ["cascade_pid", "fuzzy_position"])
-def test_every_position_kind_builds_on_the_node(kind):
-    CONTROLLER_NODE.build(controller_parameters(scenario(), kind))
+def test_every_position_kind_is_what_the_node_builds_from_its_parameters(kind):
+    """The node, given the run's parameters, holds position with ``kind`` at the
+    scenario's setpoint and step (shifted 4 m along y for a fleet vehicle)."""
+    sc = scenario(position_setpoint_m=(2.0, -3.0, 6.0),
+                  position_step={"start_s": 12.0, "offset_m": (0.5, 0.0, -1.0)})
+    settings = CONTROLLER_NODE.build(controller_parameters(sc, kind, 4.0))["settings"]
+    assert (settings.hold, settings.position_controller) == ("position", kind)
+    assert (settings.target_x_m, settings.target_y_m, settings.target_altitude_m) == (2.0, 1.0, 6.0)
+    assert (settings.step_start_s, settings.step_offset_m) == (12.0, (0.5, 0.0, -1.0))
 
 
 def test_a_fleet_vehicle_holds_a_shifted_setpoint_and_its_trace_is_shifted_back():
