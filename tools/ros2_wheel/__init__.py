@@ -25,7 +25,11 @@ Known differences from the real command line (compared side by side):
   one leaves a bare ``#`` on some lines);
 * ``pub`` waits silently up to 2 s for its readers before it prints
   ``Waiting for at least 1 matching subscription(s)...``;
-* ``interface proto`` of a type that does not exist is one line, status 1.
+* ``interface proto`` of a type that does not exist is one line, status 1;
+* a service's reply is waited for at most ``graph.CALL_TIMEOUT_S`` (then one
+  line, status 1; the real one waits for good for a reply that was lost),
+  and a parameter request is sent again every ``graph.REPLY_WAIT_S``;
+* Ctrl-C ends a verb with status 130 (the real one returns 2, ``signal.SIGINT``).
 
 Alike, on purpose: ``param load`` reads its file with rclpy's reader (YAML
 1.1, as the real one does), not as rcl reads a ``--params-file``

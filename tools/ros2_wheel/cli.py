@@ -2,7 +2,10 @@
 
 Exit statuses follow the real command line: 0 on success, 1 with a message on
 stderr for bad input (unknown topic, type, node, package; YAML that does not
-parse or fit), 2 for a command line argparse rejects or an unsupported verb.
+parse or fit) or a service that does not answer, 2 for a command line argparse
+rejects or an unsupported verb. Ctrl-C ends any verb at once with status 130
+(128 + SIGINT, what a shell reports for a command Ctrl-C ended; the real
+command line returns 2).
 """
 
 from __future__ import annotations
@@ -77,7 +80,17 @@ def not_here(verb: str) -> str:
             "ROS 2 Jazzy install (source /opt/ros/jazzy/setup.bash).")
 
 
+EXIT_INTERRUPTED = 128 + int(signal.SIGINT)
+
+
 def main(argv: Optional[list[str]] = None) -> int:
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+
+
+def _main(argv: Optional[list[str]]) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     first = next((a for a in argv if not a.startswith("-")), None)
     if first is not None and first not in GROUPS:
@@ -100,7 +113,5 @@ def main(argv: Optional[list[str]] = None) -> int:
     except CommandError as exc:
         print(exc, file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        return int(signal.SIGINT)
     except BrokenPipeError:
         return 0

@@ -27,6 +27,9 @@ FIRST_S = 3.0          # how long an empty graph is waited for (others appear af
 SETTLE_S = 1.0         # after the first news, until the graph has not changed for this long
 MAX_DISCOVERY_S = 6.0  # ... but no longer than this
 POLL_S = 0.02
+SPIN_SLICE_S = 0.1     # the longest one spin waits in C: Python sees Ctrl-C between slices
+REPLY_WAIT_S = 2.0     # a request unanswered this long is sent again (when that is safe)
+CALL_TIMEOUT_S = 10.0  # a service call without a reply for this long gives up
 
 
 @contextmanager
@@ -54,8 +57,44 @@ def executor_of(node: Node) -> Executor:
     return executor
 
 
-def spin_until_done(node: Node, future: Future, timeout_s: Optional[float] = None) -> None:
-    executor_of(node).spin_until_future_complete(future, timeout_sec=timeout_s)
+def spin_until_done(node: Node, future: Future, timeout_s: Optional[float] = None) -> bool:
+    """Spin until ``future`` is done (True) or ``timeout_s`` has passed (False).
+
+    In slices of SPIN_SLICE_S: a wait inside rcl does not return to Python
+    until something arrives, so one unbounded wait would not see Ctrl-C."""
+    executor = executor_of(node)
+    deadline = None if timeout_s is None else time.monotonic() + timeout_s
+    while not future.done():
+        left = SPIN_SLICE_S if deadline is None else min(SPIN_SLICE_S, deadline - time.monotonic())
+        if left <= 0:
+            return False
+        executor.spin_until_future_complete(future, timeout_sec=left)
+    return True
+
+
+def call_service(node: Node, client: Any, request: Any, *, resend: bool) -> Future:
+    """The done future of ``request`` to ``client``'s service, or CommandError
+    after CALL_TIMEOUT_S without a reply.
+
+    A reply can be lost for good on DDS (the server's response writer not yet
+    matched with our reader when it answers is a known way), so with
+    ``resend`` an unanswered request is sent again every REPLY_WAIT_S; only
+    for requests that may be carried out twice (parameter services: the same
+    value set again). Without it the one request is waited for."""
+    deadline = time.monotonic() + CALL_TIMEOUT_S
+    sent = 0
+    while True:
+        future = client.call_async(request)
+        sent += 1
+        left = deadline - time.monotonic()
+        if spin_until_done(node, future, min(REPLY_WAIT_S, left) if resend else left):
+            return future
+        client.remove_pending_request(future)
+        if time.monotonic() >= deadline:
+            asked = f"asked {sent} times" if sent > 1 else "asked once"
+            raise CommandError(f"No reply from service '{client.srv_name}' within "
+                               f"{CALL_TIMEOUT_S:g} s ({asked}; a reply lost on the way "
+                               "or a server that does not answer)")
 
 
 def _others(node: Node) -> list[tuple[str, str]]:

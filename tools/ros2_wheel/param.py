@@ -15,7 +15,7 @@ from rclpy.parameter import (get_parameter_value, parameter_dict_from_yaml_file,
                              parameter_value_to_python)
 
 from ros2_wheel.convert import dump_yaml
-from ros2_wheel.graph import CommandError, spin_until_done, absolute, command_node, find_node
+from ros2_wheel.graph import CommandError, absolute, call_service, command_node, find_node
 from ros2_wheel.verbs import VERBS as ALL_VERBS
 
 VERBS = ALL_VERBS["param"]
@@ -85,8 +85,7 @@ def _call(node: Node, srv_type: Any, service: str, request: Any) -> Any:
     if not client.wait_for_service(timeout_sec=SERVICE_WAIT_S):
         raise CommandError(f"Wait for service timed out waiting for parameter services "
                            f"for node {service.rpartition('/')[0]}")
-    future = client.call_async(request)
-    spin_until_done(node, future)
+    future = call_service(node, client, request, resend=True)
     if future.result() is None:
         raise CommandError(f"Exception while calling service of node "
                            f"'{service.rpartition('/')[0]}': {future.exception()}")

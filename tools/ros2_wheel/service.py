@@ -10,7 +10,7 @@ import yaml
 from rclpy.node import Node
 
 from ros2_wheel import convert
-from ros2_wheel.graph import CommandError, spin_until_done, add_spin_time, command_node, discover
+from ros2_wheel.graph import CommandError, add_spin_time, call_service, command_node, discover
 from ros2_wheel.typenames import UnknownType, service_class
 from ros2_wheel.verbs import VERBS as ALL_VERBS
 
@@ -112,8 +112,8 @@ def run_call(args: argparse.Namespace) -> int:
         while True:
             print(f"requester: making request: {request!r}\n")
             started = time.monotonic()
-            future = client.call_async(request)
-            spin_until_done(node, future)
+            # Sent once: a service may do its work twice if asked twice.
+            future = call_service(node, client, request, resend=False)
             if future.result() is None:
                 raise CommandError(f"Exception while calling service: {future.exception()!r}")
             print(f"response:\n{future.result()!r}\n")
