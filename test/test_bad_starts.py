@@ -112,6 +112,15 @@ def test_a_list_rcl_cannot_read_is_named_alike_by_the_node_and_the_bringup(ros, 
     # rcl reads 1_000 as a string (YAML 1.1 as 1000: the bringup's check passed it before)
     ("/**/sim_node:\n  ros__parameters:\n    rate_hz: 1_000\n",
      "parameter 'rate_hz': expected a number [Hz], got '1_000'"),
+    # an empty list: rcl sets the parameter without a value (NOT_SET), which only a list
+    # whose default is [] takes (the breakpoints); the node and the check refuse it alike
+    ("/**/sim_node:\n  ros__parameters:\n    rotor_thrust_scale: []\n",
+     "parameter 'rotor_thrust_scale': [] is no value to rcl (an empty list in a params file "
+     "reads as unset); give its list of values, or leave 'rotor_thrust_scale' out for its "
+     "default [1.0, 1.0, 1.0, 1.0]"),
+    ("/**/sim_node:\n  ros__parameters:\n    rate_hz: []\n",
+     "parameter 'rate_hz': [] is no value to rcl (an empty list in a params file reads as "
+     "unset); give a value, or leave 'rate_hz' out for its default 500.0"),
 ])
 def test_a_params_file_shape_rcl_refuses_is_one_line_alike_from_the_node_and_the_bringup(
         ros, tmp_path, text, words):

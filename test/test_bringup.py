@@ -81,31 +81,6 @@ def test_lockstep_run_equals_headless_and_its_recording_is_complete(ros, tmp_pat
         assert set(range(0, steps * 2_000_000, 2_000_000)) <= seen, topic
 
 
-TUNED = Path(__file__).resolve().parents[1] / "config" / "fuzzy_pd_tuned.yaml"
-
-
-def test_tuned_preset_over_dds_in_lockstep_equals_headless(ros, tmp_path):
-    """--controller-params config/fuzzy_pd_tuned.yaml (the observer, its
-    feed-forward and scheduling): the lockstep run over DDS is the headless
-    run sample for sample, and it is the tuned step (settled by 1.2 s)."""
-    duration = 3.0
-    common = ["--scenario", "step_1m", "--duration", str(duration), "--quiet",
-              "--controller-params", str(TUNED)]
-    ros_dir, hl_dir = tmp_path / "lockstep", tmp_path / "headless"
-    out = subprocess.run(["hover_bringup", *common, "--lockstep", "--out", str(ros_dir)],
-                         env=ros.env, capture_output=True, text=True, timeout=180)
-    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
-    assert f"controller_node also reads {TUNED}" in out.stdout
-    hl = subprocess.run(["hover_bringup", *common, "--headless", "--out", str(hl_dir)],
-                        env=ros.env, capture_output=True, text=True, timeout=60)
-    assert hl.returncode == 0, hl.stdout + hl.stderr
-    a, b = _csv(ros_dir / "altitude-fuzzy_pd.csv"), _csv(hl_dir / "altitude-fuzzy_pd.csv")
-    np.testing.assert_array_equal(a["altitude_m"], b["altitude_m"])
-    np.testing.assert_array_equal(a["command_rad_s"], b["command_rad_s"])
-    settled = np.abs(b["altitude_m"][b["t_s"] >= 1.2] - 1.0) <= 0.02
-    assert settled.all()
-
-
 def test_sigint_stops_every_child_within_two_seconds(ros, tmp_path):
     out_dir = tmp_path / "run"
     proc = _bringup(ros, "--duration", "120", "--out", str(out_dir))

@@ -16,6 +16,8 @@ from typing import IO, Any, Mapping, Optional, Union
 
 import yaml
 
+from quad_sim.spec import UNSET
+
 
 def yaml_error_text(path: Any, exc: Exception) -> str:
     """One line for a params or scenario file that is not valid YAML (a PyYAML
@@ -142,7 +144,9 @@ class _ParamsLoader(yaml.SafeLoader):
     explicit tag but ``!!str`` changes nothing, as in rcl); an empty one is
     None (rcl: "No value"), tagged or not; a map's keys are names, never
     typed, and ``<<`` is one of them (rcl merges nothing); an alias
-    (``*name``) is refused, as rcl refuses it."""
+    (``*name``) is refused, as rcl refuses it; an empty list (``[]``) is
+    :data:`quad_sim.spec.UNSET`, as rcl sets such a parameter without a
+    value (PARAMETER_NOT_SET), not to an empty array."""
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -168,6 +172,9 @@ class _ParamsLoader(yaml.SafeLoader):
 
 
 _ParamsLoader.add_constructor(
+    "tag:yaml.org,2002:seq",
+    lambda loader, node: loader.construct_sequence(node, deep=True) if node.value else UNSET)
+_ParamsLoader.add_constructor(
     _PLAIN, lambda loader, node: rcl_scalar(node.value) if node.value != "" else None)
 
 
@@ -179,7 +186,11 @@ def load_params_yaml(text: Union[str, IO[str]]) -> Any:
 
 
 class _ParamsDumper(yaml.SafeDumper):
-    """Quotes a string rcl would read as something else (``y``, ``08``, ``inf``)."""
+    """Quotes a string rcl would read as something else (``y``, ``08``, ``inf``);
+    writes :data:`~quad_sim.spec.UNSET` as ``[]``, never as an alias."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return data is UNSET or super().ignore_aliases(data)
 
 
 _ParamsDumper.add_representer(str, lambda dumper, s: dumper.represent_scalar(
@@ -191,6 +202,8 @@ def _no_null(dumper, value) -> Any:
 
 
 _ParamsDumper.add_representer(type(None), _no_null)
+_ParamsDumper.add_representer(type(UNSET), lambda dumper, value: dumper.represent_sequence(
+    "tag:yaml.org,2002:seq", [], flow_style=True))
 
 
 def dump_params_yaml(data: Any) -> str:
@@ -208,7 +221,7 @@ def _item_type(item: Any) -> str:
     for cls, kind in _ROS_ITEM_TYPES:   # bool before int: a YAML true is both in Python
         if isinstance(item, cls):
             return kind
-    return "lists" if isinstance(item, list) else type(item).__name__
+    return "lists" if isinstance(item, list) or item is UNSET else type(item).__name__
 
 
 def flatten_params(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

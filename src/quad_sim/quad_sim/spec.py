@@ -135,17 +135,57 @@ def validate(obj: Any) -> None:
         check_value(name, getattr(obj, name), m, default_of(f))
 
 
+class _Unset:
+    """The type of :data:`UNSET` (one instance; a copy or a pickle is the same one)."""
+
+    def __repr__(self) -> str:
+        return "[] (no value to rcl)"
+
+    def __reduce__(self) -> str:
+        return "UNSET"
+
+
+#: A parameter given without a value: rcl reads an empty list (``x: []``) in a
+#: params file as PARAMETER_NOT_SET, not as an empty array, and the suite's
+#: params reader (quad_sim.params_yaml) reads it alike. :func:`resolve_unset`
+#: says what a parameter then gets.
+UNSET = _Unset()
+
+
+def resolve_unset(name: str, value: Any, default: Any) -> Any:
+    """``value``, or for :data:`UNSET` the parameter's default if that is the
+    empty list (``[]`` then means what it says: the breakpoints' default).
+    A parameter whose default is anything else refuses it with ValueError
+    naming it: an empty list cannot stand for its value to rcl."""
+    if value is not UNSET:
+        return value
+    if isinstance(default, tuple) and not default:
+        return default
+    what = "its list of values" if isinstance(default, tuple) else "a value"
+    raise ValueError(f"parameter '{name}': [] is no value to rcl (an empty list in a params "
+                     f"file reads as unset); give {what}, or leave '{name}' out for its "
+                     f"default {list(default) if isinstance(default, tuple) else default!r}")
+
+
 def from_mapping(cls: Type[T], values: Mapping[str, Any], *, strict: bool = True) -> T:
     """Build ``cls`` from a mapping such as a YAML section.
 
     Unknown keys raise ValueError (with the closest known name) when ``strict``,
-    and are ignored otherwise. Values are range-checked by the class itself.
+    and are ignored otherwise. Values are range-checked by the class itself;
+    :data:`UNSET` (a params file's ``[]``) is resolved by :func:`resolve_unset`.
     """
     known = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]  # a dataclass
     unknown = [k for k in values if k not in known]
     if unknown and strict:
         raise ValueError(unknown_name_message(unknown[0], known))
-    kwargs = {k: (tuple(v) if isinstance(v, list) else v) for k, v in values.items() if k in known}
+    declared = specs(cls)
+    kwargs = {}
+    for k, v in values.items():
+        if k not in known:
+            continue
+        if k in declared:
+            v = resolve_unset(k, v, default_of(declared[k][0]))
+        kwargs[k] = tuple(v) if isinstance(v, list) else v
     return cls(**kwargs)
 
 
@@ -202,13 +242,15 @@ class NodeSpec:
 
     def build_group(self, group: str, values: Mapping[str, Any]) -> Any:
         """The group's instance from ``values`` (parameter name -> value; a
-        missing name takes its default). ValueError names the parameter."""
+        missing name takes its default, :data:`UNSET` as :func:`resolve_unset`
+        says). ValueError names the parameter."""
         cls, prefix = self.groups[group]
         kwargs = {}
-        for field_name, (f, _) in specs(cls).items():
-            name = prefix + field_name
-            kwargs[field_name] = py_value(values[name]) if name in values else default_of(f)
         try:
+            for field_name, (f, _) in specs(cls).items():
+                name = prefix + field_name
+                kwargs[field_name] = (py_value(resolve_unset(field_name, values[name], default_of(f)))
+                                      if name in values else default_of(f))
             return cls(**kwargs)
         except (TypeError, ValueError) as exc:
             raise ValueError(with_prefix(str(exc), prefix)) from None
