@@ -72,9 +72,13 @@ class SpecParameters:
         # The params files' values, checked first by the spec itself: the same
         # check and the same message as without ROS (NodeSpec.build, used by
         # the headless runs), before rclpy checks the descriptors' ranges.
+        # rcl sets a parameter given as [] without a value (NOT_SET): the spec
+        # says what it gets (spec.resolve_unset), and it is declared with that.
         overrides = getattr(node, "_parameter_overrides", {}) or {}
+        unset = {name for name, p in overrides.items() if p.type_ == Parameter.Type.NOT_SET}
         try:
-            node_spec.build({name: p.value for name, p in overrides.items()})
+            node_spec.build({name: spec.UNSET if name in unset else p.value
+                             for name, p in overrides.items()})
         except ValueError as exc:
             raise ConfigError(str(exc)) from None
         for group, (cls, prefix) in node_spec.groups.items():
@@ -84,7 +88,8 @@ class SpecParameters:
                 try:
                     node.declare_parameter(ros_name, _ros_value(default),
                                            _descriptor(ros_name, meta, default,
-                                                       field_name in self._read_only))
+                                                       field_name in self._read_only),
+                                           ignore_override=ros_name in unset)
                 except Exception as exc:  # rclpy raises several types here
                     raise ConfigError(f"parameter '{ros_name}': {exc}") from None
             self.values[group] = self._build(group)
