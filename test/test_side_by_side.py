@@ -81,9 +81,8 @@ def test_a_busy_domain_that_was_asked_for_is_refused_in_one_line(ros, tmp_path, 
     assert out.returncode == 4, out.stdout + out.stderr
     (line,) = out.stderr.strip().splitlines()
     assert line.startswith(f"[hover_bringup] error: ROS_DOMAIN_ID={ros.domain_id} is in use: ")
-    # Found by the first look (before anything starts), or, when discovery was slower than
-    # that look, by the second one before the sim starts: either way the sim is named.
-    assert "1 publisher of /altitude (/sim_node)" in line
+    # the name the hand-started sim holds on this host, found before anything starts
+    assert "is in use: node /sim_node. " in line
     assert "--namespace" in line and "Traceback" not in out.stdout + out.stderr
     assert "flying" not in out.stdout  # the mission never flew
 

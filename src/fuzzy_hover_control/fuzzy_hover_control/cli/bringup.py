@@ -190,7 +190,9 @@ def choose_domain(namespaces: list[str], environ=os.environ) -> tuple[int, list,
     A mission never flies on messages that are not its own. Before any node
     starts it takes the domain's mission lock (so two bringups that look at
     the same moment never share it) and looks at the graph for nodes of its
-    names and publishers of its topics (hand-started nodes, another run).
+    names and publishers of its topics (hand-started nodes, another run):
+    first the names the suite's nodes hold on this host
+    (:func:`quad_sim.ros.domains.node_name_held`, no discovery), then the graph.
     With ``ROS_DOMAIN_ID`` unset and domain 0 in use, it takes a free domain
     of its own and says which (``ROS_DOMAIN_ID=N ros2 topic echo ...`` reaches
     it): two ``make run`` side by side both fly. With ``ROS_DOMAIN_ID`` set,
@@ -214,7 +216,9 @@ def choose_domain(namespaces: list[str], environ=os.environ) -> tuple[int, list,
         lock = domains.hold_mission_domain(domain)
         if lock is None:
             return [], [f"another hover_bringup on this host flies in domain {domain}"]
-        found = domains.graph_findings(domain, node_names, topic_names)
+        # the suite's nodes on this host say so themselves, seen by discovery or not yet
+        found = [f"node {name}" for name in sorted(node_names) if domains.node_name_held(domain, name)]
+        found = found or domains.graph_findings(domain, node_names, topic_names)
         if found:
             lock.close()
             return [], found

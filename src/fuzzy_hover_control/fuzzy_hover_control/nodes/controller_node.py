@@ -31,7 +31,7 @@ from fuzzy_hover_control.flight.position_supervisor import PositionDecision
 from fuzzy_hover_control.flight.supervisor import (CONTROLLER_NODE, AltitudeSupervisor,
                                                    ControllerSettings, Decision)
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
-from quad_sim.ros import topics
+from quad_sim.ros import domains, topics
 from quad_sim.ros.convert import stamp_to_s
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 from quad_sim.ros.params import SpecParameters
@@ -47,6 +47,8 @@ class ControllerNode(Node):
 
     def __init__(self) -> None:
         super().__init__("controller_node")
+        # before its topics and first log line: hover_bringup asks for it (domains.py)
+        self._name_lock = domains.hold_node_name(self)
         self.params = SpecParameters(self, CONTROLLER_NODE, on_change=self._on_params)
         if self.params.values["settings"].hold == "altitude":
             self._build()

@@ -27,7 +27,7 @@ from std_srvs.srv import Trigger
 from hover_msgs.srv import TriggerGust
 from quad_sim.wind import (DISTURBANCE_NODE, DisturbanceSettings, GustRequestError, WindField,
                                 describe, make_gust)
-from quad_sim.ros import topics
+from quad_sim.ros import domains, topics
 from quad_sim.ros.convert import stamp_to_ns
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
@@ -38,6 +38,8 @@ class DisturbanceNode(Node):
 
     def __init__(self) -> None:
         super().__init__("disturbance_node")
+        # before its topics and first log line: hover_bringup asks for it (domains.py)
+        self._name_lock = domains.hold_node_name(self)
         self.params = SpecParameters(self, DISTURBANCE_NODE, on_change=self._on_params)
         self.settings: DisturbanceSettings = self.params.values["settings"]
         self.field = WindField(self.params.values["limits"])

@@ -55,7 +55,7 @@ from quad_sim.physics.frames import rotate_world_to_body
 from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.runtime import (SIM_NODE, AnswerWait, ChangeLog, CommandGate, PeriodStats, SimSettings,
                               WindGate)
-from quad_sim.ros import topics
+from quad_sim.ros import domains, topics
 from quad_sim.ros.convert import fill_imu, make_imu, stamp_to_ns
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, reader_count
 from quad_sim.ros.params import SpecParameters
@@ -72,6 +72,8 @@ class SimNode(Node):
     FAST_EXECUTOR = True  # spun by rclpy's EventsExecutor (quad_sim.ros.runner)
     def __init__(self) -> None:
         super().__init__("sim_node")
+        # before its topics and first log line: hover_bringup asks for it (domains.py)
+        self._name_lock = domains.hold_node_name(self)
         self.params = SpecParameters(self, SIM_NODE, on_change=self._on_params)
         self.settings: SimSettings = self.params.values["sim"]
         self.exit_status = 0

@@ -5,6 +5,9 @@ for as long as it is in use, so concurrent test runs and benchmarks never
 share a domain. Plain sockets; the lock ends with the process at the latest.
 Missions (``hover_bringup``) hold a lock of their own range and look at the
 graph before they fly (:func:`hold_mission_domain`, :func:`graph_findings`).
+Each of the suite's nodes holds a name of its own on this host for as long as
+it runs (:func:`hold_node_name`), which a mission asks for before it starts
+anything (:func:`node_name_held`): no discovery, so no discovery timing.
 """
 
 from __future__ import annotations
@@ -120,6 +123,45 @@ def graph_findings(domain: int, node_names: set[str], topic_names: set[str],
             node.destroy_node()
     finally:
         context.try_shutdown()
+
+
+def _node_address(domain: int, full_name: str) -> bytes:
+    """The abstract Unix socket name (Linux: no file, gone with the process) of a
+    node ``full_name`` (``/quad1/sim_node``) in ``domain`` on this host."""
+    return f"\0fuzzy-hover/ros-domain-{domain}{full_name}".encode()
+
+
+def hold_node_name(node) -> socket.socket | None:
+    """Hold ``node``'s name in its domain on this host while the node runs (keep
+    the socket); None where it cannot be held: a node of that name already runs
+    in that domain here, or the platform has no abstract Unix sockets."""
+    address = _node_address(node.context.get_domain_id(), node.get_fully_qualified_name())
+    try:
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    except (AttributeError, OSError):
+        return None
+    try:
+        s.bind(address)
+    except OSError:
+        s.close()
+        return None
+    return s
+
+
+def node_name_held(domain: int, full_name: str) -> bool:
+    """True if a node of the suite named ``full_name`` runs in ``domain`` on this
+    host (it holds :func:`hold_node_name`), whether discovery has seen it yet or not."""
+    try:
+        s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    except (AttributeError, OSError):
+        return False
+    try:
+        s.connect(_node_address(domain, full_name))  # refused unless someone holds the name
+        return True
+    except OSError:
+        return False
+    finally:
+        s.close()
 
 
 def findings(node, node_names: set[str], topic_names: set[str]) -> list[str]:
