@@ -4,8 +4,10 @@ existing cluster; a killed worker costs a retry; Ctrl-C stops the cluster we
 started and keeps the best so far (no ROS)."""
 
 import dataclasses
+import json
 import logging
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -89,8 +91,13 @@ def test_costs_are_bit_identical_however_the_candidates_are_cut():
 
 def test_tuning_is_byte_identical_on_1_and_2_workers_and_a_scheduler(tmp_path, cluster):
     serial = _tune(tmp_path, "--workers", "1")
-    assert b"robust: penalty" in serial[0] or b"robust" in serial[1]
-    assert serial[1]                                   # a checkpoint was written
+    # The checkpoint was written, and the robustness term (2 draws) is in each generation's best cost.
+    checkpoint = json.loads(serial[1])
+    assert checkpoint["config"]["weights"]["robust_draws"] == 2
+    history = checkpoint["history"]
+    assert len(history) == 2, history                  # generation 0 and 1
+    for line in history:
+        assert re.search(r"\| robust: penalty \d+\.\d{3}, criterion met in \d+ % of the draws$", line), line
     assert _tune(tmp_path, "--workers", "2") == serial
     assert _tune(tmp_path, "--scheduler", cluster.scheduler_address) == serial
 
