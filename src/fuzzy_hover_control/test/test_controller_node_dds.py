@@ -326,9 +326,10 @@ def test_hostile_altitude_never_crashes_nor_leaks_nonfinite(ros, hover_yaml):
     for sec, ns, z in samples:
         modes[(sec, ns, z)] = feed.send(sec, ns, z).mode
         assert ctrl.alive(), ctrl.output()[-2000:]
-    # finite but implausible (outside [-1, 1000] m): failsafe, like non-finite ones
-    for key in ((10, 4_000_000, math.nan), (10, 12_000_000, -5.0), (10, 14_000_000, 1e6),
-                (10, 16_000_000, 1e308)):
+    # non-finite, and finite but implausible (outside [-1, 1000] m): failsafe
+    for key in ((10, 4_000_000, math.nan), (10, 6_000_000, math.inf), (10, 8_000_000, -math.inf),
+                (10, 12_000_000, -5.0), (10, 14_000_000, 1e6), (10, 16_000_000, 1e308),
+                (10, 16_000_001, -1e308), (10, 16_000_002, 1.7e308)):
         assert modes[key] == "failsafe", key
     assert modes[(10, 10_000_000, 0.7)] == "control"
     feed.send(20, 0, 1.0)
@@ -342,6 +343,30 @@ def test_hostile_altitude_never_crashes_nor_leaks_nonfinite(ros, hover_yaml):
         assert state_is_finite(s), s
         assert 700.0 <= s.command_rad_s <= 1000.0
     assert "Traceback" not in ctrl.output()
+
+
+def test_rate_estimate_ignores_repeated_and_out_of_order_stamps(ros, hover_yaml):
+    """error_rate_m_s (-dz/dt, low-passed at rate_cutoff_hz = 10 Hz) is held for a repeated
+    stamp and for an out-of-order one, whatever their altitude; the next sample in order
+    is differentiated against the last accepted one. The watchdog's timeout is long here,
+    so no failsafe (which resets the estimate) falls between the samples on a slow host."""
+    start_controller(ros, hover_yaml, altitude_timeout_s=30.0)
+    feed = AltitudeFeed(ros)
+    feed.probe()
+    feed.send(30, 0, 1.0)
+    assert feed.send(30, 2_000_000, 1.0).mode == "control"
+    moved = feed.send(30, 4_000_000, 1.1)                 # +0.1 m in 2 ms: the rate jumps
+    assert moved.mode == "control" and moved.error_rate_m_s < -1.0, moved
+    for sec, ns, z in ((30, 4_000_000, 1.5), (30, 3_000_000, 0.2), (29, 0, 3.0)):
+        s = feed.send(sec, ns, z)
+        assert s.mode == "control" and s.error_rate_m_s == moved.error_rate_m_s, ((sec, ns, z), s)
+    # 1.1 m again, 2 ms after the last accepted sample: no change, the estimate decays by the
+    # filter's factor (it would jump if 1.5, 0.2 or 3.0 m had been taken as the last sample).
+    after = feed.send(30, 6_000_000, 1.1)
+    decay = math.exp(-0.002 * 2.0 * math.pi * 10.0)
+    assert after.mode == "control"
+    assert math.isclose(after.error_rate_m_s, moved.error_rate_m_s * decay, rel_tol=1e-9), after
+    assert not any(st.mode == "failsafe" for st in feed.state.msgs)
 
 
 def test_runtime_parameter_change(ros, hover_yaml):
