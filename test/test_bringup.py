@@ -82,21 +82,27 @@ def test_lockstep_run_equals_headless_and_its_recording_is_complete(ros, tmp_pat
 
 
 def test_sigint_stops_every_child_within_two_seconds(ros, tmp_path):
+    """Every node is gone within 2 s of the Ctrl-C (the bringup sends SIGTERM and a
+    SIGKILL 1.5 s later to any left); then the bringup exits with status 130."""
     out_dir = tmp_path / "run"
     proc = _bringup(ros, "--duration", "120", "--out", str(out_dir))
     try:
         _wait_for_line(proc, "flying", 60.0)
-        children = _children_of(out_dir)
-        assert len(children) >= 3, children  # sim, disturbance, controller
+        nodes = [p for p in _children_of(out_dir) if p != proc.pid]   # its command names out_dir too
+        assert len(nodes) >= 3, nodes  # sim, disturbance, controller
         t0 = time.monotonic()
         proc.send_signal(signal.SIGINT)
+        while (left := [p for p in _children_of(out_dir) if p != proc.pid]) \
+                and time.monotonic() - t0 < 10.0:
+            time.sleep(0.02)
+        stopped = time.monotonic() - t0
         status = proc.wait(timeout=10.0)
-        elapsed = time.monotonic() - t0
     finally:
         if proc.poll() is None:
             proc.kill()
+    assert not left, left
+    assert stopped < 2.0, f"nodes stopped {stopped:.2f} s after SIGINT"
     assert status == 130
-    assert elapsed < 2.5, f"took {elapsed:.2f} s"
     assert _children_of(out_dir) == []
 
 
