@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import os
+import re
 import signal
 import subprocess
 import time
@@ -79,6 +81,52 @@ def test_lockstep_run_equals_headless_and_its_recording_is_complete(ros, tmp_pat
     for topic, seen in stamps.items():
         # every step of the run is there (the sim may have run a few steps past the end)
         assert set(range(0, steps * 2_000_000, 2_000_000)) <= seen, topic
+
+
+def test_a_stalled_recorder_holds_the_lockstep_sim_and_loses_no_sample(ros, tmp_path):
+    """The recorder stopped (SIGSTOP) during a 6 s lockstep flight: the sim
+    holds its next sample while the recorder is 1000 samples behind (its
+    record_progress), instead of running on past the streams' depth (2000), so
+    the recording and the trace from it still hold every sample, equal to the
+    headless run's, and the sim says why it waited."""
+    duration = 6.0
+    ros_dir, hl_dir = tmp_path / "lockstep", tmp_path / "headless"
+    common = ["--scenario", "position_step_x", "--controller", "fuzzy_position",
+              "--duration", str(duration)]
+    proc = _bringup(ros, *common, "--lockstep", "--record", "--out", str(ros_dir))
+    try:
+        _wait_for_line(proc, "flying", 120.0)
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline:   # the progress line once sim time is past 1 s
+            m = re.search(r"t = +([0-9.]+) /", proc.stdout.readline())
+            if m and float(m.group(1)) >= 1.0:
+                break
+        else:
+            pytest.fail("the lockstep flight did not pass t = 1 s")
+        res = subprocess.run(["pgrep", "-f", f"hover_record.*{ros_dir}"], capture_output=True,
+                             text=True)
+        (pid,) = [int(p) for p in res.stdout.split()]
+        os.kill(pid, signal.SIGSTOP)
+        try:   # stalled until the sim says it holds (at 1000 samples ahead, 1 s later), and
+            # no longer: a hold of 3 s would be the controller's altitude_timeout_s (failsafe)
+            held = _wait_for_line(proc, "for the recorder", 180.0)[-1]
+        finally:
+            os.kill(pid, signal.SIGCONT)
+        rest, _ = proc.communicate(timeout=240.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, rest[-3000:]
+    assert re.search(r"lockstep: t = [0-9.]+ s held [0-9.]+ s for the recorder \(1[0-9]{3} samples "
+                     r"behind\)", held), held
+    hl = subprocess.run(["hover_bringup", *common, "--quiet", "--headless", "--out", str(hl_dir)],
+                        env=ros.env, capture_output=True, text=True, timeout=120)
+    assert hl.returncode == 0, hl.stdout + hl.stderr
+    a = _csv(ros_dir / "position-fuzzy_position.csv")
+    b = _csv(hl_dir / "position-fuzzy_position.csv")
+    assert len(a["t_s"]) == len(b["t_s"]) == int(round(duration / 0.002)) + 1
+    for column in ("t_s", "x_m", "z_m", "w1_rad_s"):
+        np.testing.assert_array_equal(a[column], b[column], err_msg=column)
 
 
 def test_sigint_stops_every_child_within_two_seconds(ros, tmp_path):

@@ -66,8 +66,10 @@ class SimSettings:
     start_recorders: int = param(0, unit="", doc="while sim time is held at 0: also wait until this "
                                  "many recorders read the streams (pose, imu, altitude and odom each "
                                  "have that many readers besides the nodes commanding the sim); "
-                                 "the sample is sent again once they have. The bringup sets it "
-                                 "with --record and for position mode over DDS",
+                                 "the sample is sent again once they have; in lockstep, each "
+                                 "sample also waits while the recorder's record_progress is 1000 "
+                                 "samples behind. The bringup sets it with --record and for "
+                                 "position mode over DDS",
                                  low=0, high=100)
     end_time_s: float = param(0.0, unit="s", doc="stop stepping at this sim time (the last sample "
                               "answered, the state held; real time: that sample sent again every "

@@ -24,7 +24,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, UInt64
 
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.ros import topics
@@ -136,6 +136,11 @@ class Recorder(Node):
         self._schemas: dict[str, int] = {}
         self.counts: dict[str, int] = {}
         self._subs: list[Any] = []
+        # pose topic -> its vehicle's record_progress (the lockstep sim waits on it)
+        self._progress = {(f"/{ns}/{topics.POSE}" if ns else f"/{topics.POSE}"): self.create_publisher(
+            UInt64, f"/{ns}/{topics.RECORD_PROGRESS}" if ns else f"/{topics.RECORD_PROGRESS}",
+            topics.PLAIN_QOS) for ns in namespaces}
+        self._progress_msg = UInt64()
         for ns in namespaces:
             for name, msg_type, qos in VEHICLE_TOPICS:
                 self._record(f"/{ns}/{name}" if ns else f"/{name}", msg_type, qos)
@@ -157,6 +162,7 @@ class Recorder(Node):
         self.counts[topic] = 0
 
         watch = self._until_ns is not None and topic in self._pending
+        progress = self._progress.get(topic)
 
         def callback(data: bytes) -> None:
             writer = self._writer
@@ -171,6 +177,9 @@ class Recorder(Node):
             except OSError as exc:
                 self._write_failed(exc, good)
                 return
+            if progress is not None and self.counts[topic] % topics.RECORD_PROGRESS_EVERY == 0:
+                self._progress_msg.data = self.counts[topic]
+                progress.publish(self._progress_msg)
             if watch and topic in self._pending:
                 self._check_done(topic, deserialize_message(data, msg_type).header.stamp)
 

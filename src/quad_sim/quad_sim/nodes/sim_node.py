@@ -48,6 +48,7 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
+from std_msgs.msg import UInt64
 
 from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.physics.dynamics import QuadSim
@@ -112,10 +113,18 @@ class SimNode(Node):
             f"{s.stale_command_policy}")
         self._thread = None
         self._wait = AnswerWait(_RESEND_S, s.lockstep_timeout_s)
+        self._poses_sent = 0           # pose messages published (each resend counts)
         if self._lockstep:
             self._k = 0                # samples published so far - 1
             self._pending_ns: Optional[int] = None  # stamp of the sample waiting for its answer
             self._ended = False
+            # recording: the next sample waits while a recorder is far behind (topics.py)
+            self._poses_recorded: Optional[int] = None
+            self._held_since: Optional[float] = None
+            if s.start_recorders > 0:
+                self._poses_recorded = 0
+                self.create_subscription(UInt64, topics.RECORD_PROGRESS, self._on_record_progress,
+                                         topics.PLAIN_QOS)
             self._last_step_ns = time.monotonic_ns()
             self.create_timer(_RESEND_S, self._on_lockstep_timer,
                               clock=RosClock(clock_type=ClockType.STEADY_TIME))
@@ -202,11 +211,38 @@ class SimNode(Node):
         if self._k > 1:  # the first step waited for the controller to start: not a loop period
             self.stats.add((now - self._last_step_ns) * 1e-9)
         self._last_step_ns = now
+        self._send_next()
+
+    def _recorder_behind(self) -> bool:
+        return (self._poses_recorded is not None
+                and self._poses_sent - self._poses_recorded >= topics.RECORD_AHEAD_SAMPLES)
+
+    def _send_next(self) -> None:
+        """Send the next sample, or hold it (nothing pending) while the recorder is behind."""
+        if self._recorder_behind():
+            self._pending_ns = None
+            if self._held_since is None:
+                self._held_since = time.monotonic()
+            return
+        self._held_since = None
         self._send_sample(new=True)
+
+    def _on_record_progress(self, msg: UInt64) -> None:
+        self._poses_recorded = max(self._poses_recorded or 0, msg.data)
+        if self._held_since is not None and not self._ended:
+            self._send_next()
 
     def _on_lockstep_timer(self) -> None:
         """Re-send an unanswered sample; after lockstep_timeout_s step without its answer."""
         if self._ended:
+            return
+        if self._held_since is not None:
+            held_s = time.monotonic() - self._held_since
+            if held_s > 1.0:
+                self.get_logger().info(
+                    f"lockstep: t = {self.sim.time_s:.3f} s held {held_s:.1f} s for the recorder "
+                    f"({self._poses_sent - (self._poses_recorded or 0)} samples behind)",
+                    throttle_duration_sec=_WARN_PERIOD_S)
             return
         if self._k == 0 and not self._zero_seen and self._recorders_matched():
             self._send_sample(new=False)  # the recorders get sample 0 too, then the step
@@ -422,6 +458,7 @@ class SimNode(Node):
         qx, qy, qz, qw = sim.orientation_enu_xyzw
         q.x, q.y, q.z, q.w = qx, qy, qz, qw
         self._pose_pub.publish(pose)
+        self._poses_sent += 1
         if self._imu_pub is not None:
             self._imu_pub.publish(fill_imu(self._imu_msg, (qx, qy, qz, qw), sim.body_rates_flu_rad_s,
                                            sim.specific_force_flu_m_s2))

@@ -75,6 +75,15 @@ ALTITUDE_SETPOINT = "altitude_setpoint"  # std_msgs/Float64 [m]
 # quad_sim.ros.inputs.subscribe_input (latched and plain writers, `ros2 topic pub`, reach it)
 POSITION_SETPOINT = "position_setpoint"
 CONTROLLER_STATE = "controller_state"    # hover_msgs/ControllerState
+# std_msgs/UInt64, hover_record -> sim_node: how many pose samples of this vehicle the
+# recorder has written, every RECORD_PROGRESS_EVERY of them. In lockstep with
+# start_recorders the sim holds its next sample while it has published
+# RECORD_AHEAD_SAMPLES more than that (half the streams' depth), so a recorder that
+# falls behind costs wall time, never samples (a reader more than the depth behind
+# loses the oldest).
+RECORD_PROGRESS = "record_progress"
+RECORD_PROGRESS_EVERY = 50
+RECORD_AHEAD_SAMPLES = _STREAM_DEPTH // 2
 CLOCK = "/clock"                         # rosgraph_msgs/Clock; remapped per vehicle by the bringup
 
 TRIGGER_GUST = "trigger_gust"                  # hover_msgs/srv/TriggerGust
