@@ -34,8 +34,9 @@ def test_tuned_sets_regression_floor_in_a_small_monte_carlo(tuned_sweep):
 def test_tuned_sets_meet_the_99_percent_criterion_in_1000_draws():
     """The issue's criterion on the sweep docs/tuning.md reports (1000 draws,
     seed 1): overshoot <= 5 % and no saturation oscillation in >= 99 % of
-    the draws (measured 99.4 %), overshoot <= 5 % in every draw; the worst
-    case is printed."""
+    the draws (measured 99.4 %); what the README and docs/tuning.md add:
+    overshoot <= 0.53 % in every draw (worst 0.5306 %) and settled in every
+    draw. The worst case is printed."""
     pert = robustness.draw(1000, seed=1)
     res = robustness.sweep("fuzzy_pd", tuning.load_tuned(TUNED), pert, seed=1)
     frac = float(robustness.criterion(res).mean())
@@ -44,6 +45,8 @@ def test_tuned_sets_meet_the_99_percent_criterion_in_1000_draws():
           f"{robustness.worst_case(res, pert)}")
     assert frac >= 0.99
     assert (res["overshoot_pct"] <= robustness.CRITERION_OVERSHOOT_PCT).all()
+    assert res["overshoot_pct"].max() < 0.535      # 0.53 % to the two decimals quoted
+    assert np.isfinite(res["settling_s"]).all()    # nan: never settled
 
 
 def test_draws_are_seeded_flyable_and_inside_the_ranges():
