@@ -2,6 +2,7 @@
 (the bench peers: `make test` and `make bench` install them into bench/.peers)."""
 
 import importlib.util
+import json
 import math
 import sys
 from pathlib import Path
@@ -49,3 +50,28 @@ def test_se3_holds_our_vehicle_at_the_setpoint(se3):
     assert not m.crashed
     assert m.final_error_m < 0.2                     # moved most of the 0.5 m in 3 s
     assert math.isfinite(m.max_tilt_deg) and m.max_tilt_deg < 30.0
+
+
+@pytest.mark.slow
+def test_the_tuned_fuzzy_preset_holds_closer_than_rotorpy_se3_with_its_bench_gains(se3):
+    """Issue 18's target against RotorPy SE3 (README, docs/position_mode.md): on
+    position_hold_wind SE3 with the gains make bench tuned (bench/rotorpy_se3.json)
+    holds to the 0.210 m RMS the table quotes, and the tuned fuzzy_position preset
+    holds closer; neither crashes."""
+    from fuzzy_hover_control.mission.params_file import controller_gains, vehicle_params
+    from fuzzy_hover_control.mission.position_metrics import evaluate_position
+    from fuzzy_hover_control.mission.position_mission import fly_run
+    from fuzzy_hover_control.mission.scenario import load_scenario
+    config = ROOT / "config"
+    quad = vehicle_params(config / "hover.yaml")
+    sc = load_scenario("position_hold_wind", config / "scenarios")
+    bench = json.loads((ROOT / "bench" / "rotorpy_se3.json").read_text())
+    m_se3 = evaluate_position(fly_run(sc, "rotorpy_se3", quad,
+                                      controller=se3.SE3Position(quad, bench["gains"])), sc)
+    m_fuzzy = evaluate_position(fly_run(sc, "fuzzy_position", quad,
+                                        gains=controller_gains(config / "fuzzy_position_tuned.yaml")), sc)
+    print(f"\nposition_hold_wind rms: RotorPy SE3 {m_se3.rms_position_error_m:.4f} m, "
+          f"fuzzy_position {m_fuzzy.rms_position_error_m:.4f} m")
+    assert not m_se3.crashed and not m_fuzzy.crashed
+    assert_allclose(m_se3.rms_position_error_m, 0.210, atol=0.0005)
+    assert m_fuzzy.rms_position_error_m < m_se3.rms_position_error_m
