@@ -41,6 +41,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import math
 import shlex
 import signal
 import sys
@@ -52,7 +53,7 @@ from fuzzy_hover_control.mission import parallel, tuning
 from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.mission.headless import fly
 from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
-from fuzzy_hover_control.mission.scenario import load_scenario
+from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 from fuzzy_hover_control.mission.tuning import scenario_cost
 
 EXIT_INTERRUPTED = 130
@@ -94,7 +95,12 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="disturbance_feedforward (needs an observer)")
     st.add_argument("--authority-scheduling", choices=("true", "false"),
                     help="authority_scheduling (needs an observer)")
-    ap.add_argument("--duration", type=float, help="shorten every scenario to this [s] (tests)")
+    ap.add_argument("--duration", type=float, metavar="S",
+                    help="cut every scenario the run flies (tuned, guards, the sweep's, "
+                         "the robustness term's) to S seconds, for tests; an event at or after "
+                         "S is not flown (said once per scenario); refused where the cut "
+                         "removes what the run measures: a guard's position step, the sweep's "
+                         "or --robust-draws' drawn gusts (docs/tuning.md, \"--duration\")")
     ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
     pol = ap.add_argument_group("local refinement (--polish)")
     pol.add_argument("--polish", action="store_true",
@@ -146,6 +152,8 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
             or args.polish_robust_draws < 0:
         ap.error("--popsize must be >= 1, --generations, --robust-draws and "
                  "--polish-robust-draws >= 0")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        ap.error(f"--duration {args.duration}: must be a positive number of seconds")
     if args.workers is not None and args.workers < 1:
         ap.error(f"--workers must be >= 1, got {args.workers}")
     if args.workers is not None and args.scheduler is not None:
@@ -304,7 +312,13 @@ def main(argv: Optional[list[str]] = None) -> int:
         print(f"[hover_tune] error: {exc}", file=sys.stderr)
         return 2
     if args.duration is not None:
-        scenarios = [sc.with_duration(args.duration) for sc in scenarios]
+        try:
+            scenarios, notes = shorten(args, scenarios)
+        except ValueError as exc:
+            print(f"[hover_tune] error: {exc}", file=sys.stderr)
+            return 2
+        for note in notes:
+            say(note)
     if args.controller != "fuzzy_pd":
         return run_position(args, config, quad, argv)
     if args.compare:
@@ -331,14 +345,49 @@ def main(argv: Optional[list[str]] = None) -> int:
         executor.close()     # stops the local cluster we started (also after Ctrl-C)
 
 
+def shorten(args, scenarios: list[Scenario]) -> tuple[list[Scenario], list[str]]:
+    """``--duration`` on the scenarios the run flies (docs/tuning.md, "--duration"):
+    the cut scenarios and a note for each event a cut scenario no longer flies.
+    ValueError (one line) where the cut would remove what the run measures: the
+    altitude sweep's or the robustness term's drawn gusts. (A guard's step is
+    checked where the guards are read, :func:`.position_tuning.guards_of`.)"""
+    from fuzzy_hover_control.mission import robustness
+    d = args.duration
+    lo, hi = robustness.RANGES["gust_start_s"]
+    if args.robustness and args.controller == "fuzzy_pd":
+        sweep = robustness.default_scenario()
+        if d <= hi:
+            raise ValueError(f"--duration {d:g}: the sweep flies {sweep.name} with gusts drawn "
+                             f"to start at {lo:g}..{hi:g} s; --duration must be > {hi:g} s")
+        return scenarios, []
+    flown = scenarios if args.controller == "fuzzy_pd" else scenarios[:1]
+    draws = args.polish_robust_draws if args.polish else args.robust_draws
+    gusty = next((sc for sc in flown if sc.gust is not None), None)
+    if args.controller == "fuzzy_pd" and draws > 0 and gusty is not None and gusty.gust is not None:
+        base = robustness.default_scenario().gust
+        assert base is not None   # hover_8m_gust's
+        latest = gusty.gust.start_s * hi / base.start_s   # the drawn starts, scaled (tuning.cost)
+        if d <= latest:
+            opt = "--polish-robust-draws" if args.polish else "--robust-draws"
+            raise ValueError(f"--duration {d:g}: {opt} flies {gusty.name} with its gust drawn to "
+                             f"start up to {latest:g} s; --duration must be > {latest:g} s "
+                             f"(or {opt} 0)")
+    notes = [f"--duration {d:g} s cuts {sc.name} ({sc.duration_s:g} s) before its {what} at "
+             f"{t:g} s: flown without it" for sc in flown for what, t in sc.events_not_flown(d)]
+    return [sc.with_duration(d) for sc in scenarios], notes
+
+
 def run_robustness(args, quad, executor) -> int:
     """--robustness: the Monte-Carlo table on stdout."""
     from fuzzy_hover_control.mission import robustness
     tuned = args.tuned or args.out
     say(f"Monte-Carlo sweep of {args.draws} draws on {executor.describe()}")
     try:
+        sc = robustness.default_scenario()
         table = robustness.report(draws=args.draws, seed=args.seed, tuned_path=tuned, quad=quad,
-                                  markdown=args.markdown, log=say, executor=executor)
+                                  markdown=args.markdown, log=say, executor=executor,
+                                  scenario=sc if args.duration is None
+                                  else sc.with_duration(args.duration))
     except KeyboardInterrupt:
         say("interrupted: no table (the sweep had not finished)")
         return EXIT_INTERRUPTED
@@ -404,12 +453,18 @@ def run_position(args, config, quad, argv) -> int:
         print("[hover_tune] error: --budget must be >= 1 and --population >= 5", file=sys.stderr)
         return 2
     try:
+        guards = position_tuning.guards_of(args, config)
+    except (OSError, ValueError) as exc:
+        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        return 2
+    try:
         executor = open_executor(args)
     except (ValueError, RuntimeError) as exc:
         print(f"[hover_tune] error: {exc}", file=sys.stderr)
         return 2
     try:
-        return position_tuning.main(args, config, quad, producing_command(argv), executor, say)
+        return position_tuning.main(args, config, quad, producing_command(argv), executor, say,
+                                    guards=guards)
     except KeyboardInterrupt:
         say("interrupted")
         return EXIT_INTERRUPTED

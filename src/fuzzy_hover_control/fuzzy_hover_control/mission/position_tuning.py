@@ -51,8 +51,28 @@ def _scenario(args, config: Path) -> Scenario:
     return sc.with_duration(args.duration) if args.duration is not None else sc
 
 
+def guards_of(args, config: Path) -> list[Scenario]:
+    """The guard scenarios of a position tuning (``--guard``, default
+    position_step_x; ``none``: no guard), cut to ``--duration`` as the tuned
+    scenario is. A guard is flown for its position step (its settling
+    penalty): ValueError (one line) if the cut would end it before the step."""
+    if args.controller not in position_space.SPACES or args.robustness:
+        return []
+    guards = [load_scenario(g, config / "scenarios") for g in (args.guard or ["position_step_x"])
+              if g != "none"]
+    if args.duration is None:
+        return guards
+    for g in guards:
+        st = g.position_step
+        if st is not None and st.start_s >= args.duration:
+            raise ValueError(f"--duration {args.duration:g}: the guard {g.name} steps its setpoint "
+                             f"at {st.start_s:g} s; --duration must be > {st.start_s:g} s "
+                             "(or --guard none)")
+    return [g.with_duration(args.duration) for g in guards]
+
+
 def main(args, config: Path, quad: QuadParams, command: str, executor: Optional[Executor],
-         say: Callable[[str], None]) -> int:
+         say: Callable[[str], None], guards: Optional[list[Scenario]] = None) -> int:
     """Tune ``args.controller`` (or, with ``--robustness``, sweep) and report."""
     scenario = _scenario(args, config)
     if args.robustness:
@@ -73,8 +93,8 @@ def main(args, config: Path, quad: QuadParams, command: str, executor: Optional[
     say(f"tuning {args.controller} on {scenario.name}: {len(space.dims)} numbers, budget "
         f"{settings.budget} evaluations (population {settings.population}, {settings.generations} "
         f"generations), seed {settings.seed}; {executor.describe() if executor else '1 worker'}")
-    guards = [load_scenario(g, config / "scenarios") for g in (args.guard or ["position_step_x"])
-              if g != "none"]
+    if guards is None:
+        guards = guards_of(args, config)
     run_and_write(space, scenario, settings, quad, args.out, command, position_space.preset_text,
                   executor, say, guards=guards)
     return 0

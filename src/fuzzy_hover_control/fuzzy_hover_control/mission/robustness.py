@@ -235,17 +235,19 @@ def _f(x: float, d: int = 3) -> str:
 def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
            quad: Optional[QuadParams] = None, markdown: bool = False,
            feedforward: str = "nominal", log: Callable[[str], None] = print,
-           executor: Optional[Executor] = None) -> str:
-    """Sweep every controller over the same draws; the distribution table.
-    The batches fly as tasks on ``executor`` (default: here, one by one)."""
+           executor: Optional[Executor] = None, scenario: Optional[Scenario] = None) -> str:
+    """Sweep every controller over the same draws on ``scenario`` (default
+    :func:`default_scenario`); the distribution table. The batches fly as
+    tasks on ``executor`` (default: here, one by one)."""
     pert = draw(draws, seed, quad)
+    sc = scenario or default_scenario()
     header = ["controller", "settled", "settling med / p95 / worst [s]",
               "overshoot med / p95 / worst [%]", "gust med / p95 / worst [m]",
               "|final error| p95 [m]", "oscillating", "os <= 5 % and not oscillating"]
     rows, worst = [], []
     # Every controller's batches as tasks of one map: the workers stay busy across controllers.
     swept = controllers(tuned_path)
-    per = {label: sweep_tasks(kind, params, pert, quad=quad, feedforward=feedforward, seed=seed)
+    per = {label: sweep_tasks(kind, params, pert, sc, quad=quad, feedforward=feedforward, seed=seed)
            for label, (kind, params) in swept.items()}
     tasks = [t for ts in per.values() for t in ts]
     parts = [fly_task(t) for t in tasks] if executor is None else executor.map(fly_task, tasks)
@@ -263,7 +265,9 @@ def report(draws: int = 1000, seed: int = 1, tuned_path: Optional[Path] = None,
                      f"{100 * s['criterion_frac']:.1f} %"])
         worst.append(f"{label}: worst {worst_case(res, pert)}")
     title = (f"Monte-Carlo, {draws} draws (seed {seed}; {draw_stats['rejected']} infeasible "
-             f"vehicles rejected and redrawn), hover_8m_gust, hover speed given to the "
+             f"vehicles rejected and redrawn), {sc.name}"
+             f"{'' if sc.duration_s == default_scenario().duration_s else f' cut to {sc.duration_s:g} s'}"
+             ", hover speed given to the "
              f"controllers: {feedforward}")
     if markdown:
         lines = [title, "", "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]

@@ -189,6 +189,23 @@ class Scenario:
     def initial_altitude_m(self) -> float:
         return float(self.initial_position_m[2])
 
+    def events(self) -> list[tuple[str, float]]:
+        """(what, mission time [s]) of each scheduled event, in time order:
+        the gust's start, the position step, the turbulence's start."""
+        ev = []
+        if self.gust is not None:
+            ev.append(("gust", float(self.gust.start_s)))
+        if self.position_step is not None:
+            ev.append(("position step", float(self.position_step.start_s)))
+        if self.turbulence is not None and self.turbulence.start_s > 0.0:
+            ev.append(("turbulence", float(self.turbulence.start_s)))
+        return sorted(ev, key=lambda e: e[1])
+
+    def events_not_flown(self, duration_s: float) -> list[tuple[str, float]]:
+        """The :meth:`events` a flight cut to ``duration_s`` would not reach
+        (those at or after its end)."""
+        return [(what, t) for what, t in self.events() if t >= duration_s]
+
     def with_duration(self, duration_s: float) -> "Scenario":
         """The same mission cut (or extended) to ``duration_s``; a gust that
         would start at or after the new end is dropped (callers tell the

@@ -272,6 +272,7 @@ def run_and_write(space: PositionSpace, scenario: Scenario, settings: PositionTu
     res = tune_position(space, scenario, settings, quad, weights, executor=executor, log=log,
                         guards=guards)
     m, d = res["metrics"], res["default_metrics"]
+    flown_s = {g.name: g.duration_s for g in guards}   # what each guard flew, in its lines
 
     def line(mm: dict) -> str:
         return (f"rms position error {mm.get('rms_position_error_m', math.nan):.4f} m, max "
@@ -280,11 +281,13 @@ def run_and_write(space: PositionSpace, scenario: Scenario, settings: PositionTu
                 f"{mm.get('rotor_limit_pct', math.nan):.1f} %, crashed {mm.get('crashed')}"
                 + (f"; perturbed: rms {mm['robust']['rms_position_error_m']:.4f} m, max tilt "
                    f"{mm['robust']['max_tilt_deg']:.1f} deg" if "robust" in mm else "")
-                + "".join(f"; {name}: settling {g['settling_s']:.3f} s, max tilt "
+                + "".join(f"; {name} ({flown_s.get(name, math.nan):g} s): settling "
+                          f"{g['settling_s']:.3f} s, max tilt "
                           f"{g['max_tilt_deg']:.1f} deg, crashed {g['crashed']}"
                           for name, g in mm.get("guards", {}).items()))
 
-    on = scenario.name + "".join(f" (guard: {g.name})" for g in guards)
+    on = f"{scenario.name} ({scenario.duration_s:g} s)" + "".join(
+        f" (guard: {g.name}, {g.duration_s:g} s)" for g in guards)
     comments = [f"{space.kind} tuned on {on} (headless, QuadSim at 2 ms) by the "
                 "tuner's differential evolution; see docs/position_mode.md.",
                 "Use: hover_bringup --scenario position_hold_wind --headless "
