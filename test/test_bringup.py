@@ -129,6 +129,45 @@ def test_a_stalled_recorder_holds_the_lockstep_sim_and_loses_no_sample(ros, tmp_
         np.testing.assert_array_equal(a[column], b[column], err_msg=column)
 
 
+@pytest.mark.parametrize("mode", ["altitude", "position"])
+def test_sigint_mid_flight_leaves_the_partial_csv_and_figure(ros, tmp_path, mode):
+    """Ctrl-C at t >= 3 s of a 30 s flight (altitude mode in real time, position mode in
+    lockstep, whose trace is the recording's: the recorder may be up to 1000 samples
+    behind the sim, record_progress): exit 130, a CSV and a figure named -partial
+    with the samples flown, and the last line says so."""
+    out_dir = tmp_path / "run"
+    args = (["--scenario", "step_1m"] if mode == "altitude" else
+            ["--scenario", "position_step_x", "--controller", "fuzzy_position", "--lockstep"])
+    proc = _bringup(ros, *args, "--duration", "30", "--plot", "--out", str(out_dir))
+    try:
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline:   # the progress line once sim time is past 3 s
+            m = re.search(r"t = +([0-9.]+) /", proc.stdout.readline())
+            if m and float(m.group(1)) >= 3.0:
+                break
+        else:
+            pytest.fail("the flight did not pass t = 3 s")
+        proc.send_signal(signal.SIGINT)
+        rest, _ = proc.communicate(timeout=60.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, rest[-3000:]
+    kind = "fuzzy_pd" if mode == "altitude" else "fuzzy_position"
+    scenario = args[1]
+    last = rest.strip().splitlines()[-1]
+    m = re.fullmatch(rf"\[hover_bringup\] interrupted at t = ([0-9.]+) s of 30 s: partial CSV "
+                     rf"and figure in {re.escape(str(out_dir))}; all nodes stopped", last)
+    assert m, last
+    trace = _csv(out_dir / f"{mode}-{kind}-partial.csv")
+    assert trace["t_s"][0] == 0.0 and (3.0 if mode == "altitude" else 1.0) <= trace["t_s"][-1] < 30
+    assert trace["t_s"][-1] == pytest.approx(float(m.group(1)), abs=0.06)   # the line: 0.1 s
+    np.testing.assert_allclose(np.diff(trace["t_s"]), 0.002, atol=1e-9)   # no sample missing
+    assert (out_dir / f"{scenario}-partial.png").stat().st_size > 10_000
+    assert not (out_dir / f"{mode}-{kind}.csv").exists()   # no file claims a whole run
+    assert _children_of(out_dir) == []
+
+
 def test_sigint_stops_every_child_within_two_seconds(ros, tmp_path):
     """Every node is gone within 2 s of the Ctrl-C (the bringup sends SIGTERM and a
     SIGKILL 1.5 s later to any left); then the bringup exits with status 130."""

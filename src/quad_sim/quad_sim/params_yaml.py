@@ -171,9 +171,11 @@ class _ParamsLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
-_ParamsLoader.add_constructor(
-    "tag:yaml.org,2002:seq",
-    lambda loader, node: loader.construct_sequence(node, deep=True) if node.value else UNSET)
+def _sequence(loader: _ParamsLoader, node: yaml.SequenceNode) -> Any:
+    return loader.construct_sequence(node, deep=True) if node.value else UNSET
+
+
+_ParamsLoader.add_constructor("tag:yaml.org,2002:seq", _sequence)
 _ParamsLoader.add_constructor(
     _PLAIN, lambda loader, node: rcl_scalar(node.value) if node.value != "" else None)
 

@@ -288,6 +288,30 @@ def fly_headless(scenario: Scenario, kind: str, quad: QuadParams, gains: dict) -
     return fly(scenario, controller, quad, progress=progress)
 
 
+class PartialRun(Exception):
+    """A flight over DDS that stopped before the scenario's end (Ctrl-C, SIGTERM,
+    a child that died): the traces of what was flown (vehicle -> trace, maybe
+    empty), the exit status and what stopped it."""
+
+    def __init__(self, traces: dict[str, Any], status: int, why: str) -> None:
+        super().__init__(why)
+        self.traces, self.status, self.why = traces, status, why
+
+
+def _flown(monitor, mcap: Optional[Path], namespaces: list[str], scenario: Scenario,
+           position: bool) -> dict[str, Any]:
+    """The traces of the samples a run got (the recording's in position mode, else the
+    monitor's); {} when there are none or the recording cannot be read."""
+    try:
+        if position:
+            return position_ros.traces_of_run(mcap, namespaces, scenario) if mcap else {}
+        return {ns or "/": _trace(monitor.altitude[ns], monitor.state[ns], monitor.wind[ns],
+                                  scenario) for ns in namespaces if monitor.altitude[ns]}
+    except Exception as exc:  # a recording cut short by the stop: say so, keep the exit status
+        say(f"warning: no partial trace ({exc})")
+        return {}
+
+
 def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file: Path,
             out_dir: Path, namespaces: list[str], position: bool = False) -> dict[str, Any]:
     """Start the nodes, follow the run until the scenario's end, stop them; a Trace per
@@ -326,17 +350,27 @@ def fly_ros(scenario: Scenario, kind: str, args: argparse.Namespace, params_file
     echo = ((lambda line: "WARN" in line or "ERROR" in line or "FATAL" in line) if args.quiet
             else (lambda line: True))
     failed: Optional[str] = None
+    interrupted = False
+    flown: dict[str, Any] = {}
     try:
-        failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,
-                                   overrides, env, echo, namespaces, mcap)
+        try:
+            failed = _start_and_follow(executor, monitor, group, scenario, kind, args, params_file,
+                                       overrides, env, echo, namespaces, mcap)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            statuses = group.stop()
+            executor.shutdown()
+        if failed or interrupted:
+            flown = _flown(monitor, mcap, namespaces, scenario, position)
     finally:
-        statuses = group.stop()
-        executor.shutdown()
         monitor.destroy_node()
         rclpy.try_shutdown()
     if failed:
         say(f"error: {failed} exited (status {statuses.get(failed)}); stopped the others")
-        raise SystemExit(EXIT_CHILD_FAILED)
+    if failed or interrupted:
+        raise PartialRun(flown, EXIT_INTERRUPTED if interrupted else EXIT_CHILD_FAILED,
+                         "interrupted" if interrupted else f"{failed} exited")
     if position:
         return position_ros.traces_of_run(mcap, namespaces, scenario)
     if mcap is not None:  # the recording is complete; the live monitor may have skipped samples
@@ -522,6 +556,32 @@ def _trace(altitude, state, wind_samples, scenario: Scenario) -> Trace:
 
 
 # -------------------------------------------------------------------- output
+def _partial(run: PartialRun, scenario: Scenario, out_dir: Path, plot: bool, position: bool) -> int:
+    """What a flight stopped early leaves: a CSV per trace and, with ``plot``, the
+    figure, each named ``...-partial``; the last line says what was written."""
+    traces = {label: tr for label, tr in run.traces.items() if len(tr.t_s)}
+    if not traces:
+        say(f"{run.why}; nothing was flown; all nodes stopped")
+        return run.status
+    t_end = max(float(tr.t_s[-1]) for tr in traces.values())
+    for label, tr in traces.items():
+        name = label.replace(" ", "-").replace("/", "")
+        if position:   # labels are file stems here (over_dds in _fly_position)
+            position_mission.write_csv(tr, out_dir / f"position-{name}-partial.csv")
+        else:
+            write_csv(tr, out_dir / f"altitude-{name}-partial.csv")
+    wrote = "partial CSV"
+    if plot:
+        from fuzzy_hover_control.mission import plots
+        title = f"{scenario.name}: PARTIAL, {run.why} at t = {t_end:.1f} of {scenario.duration_s:g} s"
+        draw = plots.plot_position if position else plots.plot_mission
+        draw(traces, scenario, out_dir / f"{scenario.name}-partial.png", title=title)
+        wrote = "partial CSV and figure"
+    say(f"{run.why} at t = {t_end:.1f} s of {scenario.duration_s:g} s: {wrote} in {out_dir}; "
+        "all nodes stopped")
+    return run.status
+
+
 def write_csv(trace: Trace, path: Path) -> None:
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
@@ -536,8 +596,16 @@ def _fly_position(args: argparse.Namespace, scenario: Scenario, quad: QuadParams
                   out_dir: Path, params_file: Path, namespaces: list[str], locks: list) -> int:
     """Position mode (mission/position_mission.py): fly (headless, or the nodes over DDS:
     mission/position_ros.py), write the CSVs, print the table."""
+    done: dict[str, Any] = {}   # file stem (KIND or KIND-NS) -> trace of each flight so far
+
     def over_dds(kind: str) -> dict:
-        runs = fly_ros(scenario, kind, args, params_file, out_dir, namespaces, position=True)
+        try:
+            runs = fly_ros(scenario, kind, args, params_file, out_dir, namespaces, position=True)
+        except PartialRun as exc:
+            runs = {ns: tr for ns, tr in exc.traces.items()}
+            done.update({kind + ("" if len(runs) == 1 else f"-{ns}"): tr for ns, tr in runs.items()})
+            raise PartialRun(done, exc.status, exc.why) from None
+        done.update({kind + ("" if len(runs) == 1 else f"-{ns}"): tr for ns, tr in runs.items()})
         label = position_mission.label_of(kind)
         return {label if len(runs) == 1 else f"{label} {ns}": tr for ns, tr in runs.items()}
 
@@ -546,6 +614,8 @@ def _fly_position(args: argparse.Namespace, scenario: Scenario, quad: QuadParams
             scenario, position_mission.kinds_of(args.controller), quad, gains, out_dir,
             plot=args.plot, say=say, check_stop=_check_stop,
             fly=None if args.headless else over_dds)
+    except PartialRun as exc:
+        return _partial(exc, scenario, out_dir, args.plot, position=True)
     except KeyboardInterrupt:
         say("interrupted")
         return EXIT_INTERRUPTED
@@ -591,14 +661,31 @@ def main(argv: Optional[list[str]] = None) -> int:
     say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
     if position_mission.is_position_run(scenario, args.controller):
         return _fly_position(args, scenario, quad, gains, out_dir, params_file, namespaces, locks)
+    return _fly_altitude(args, scenario, kinds, quad, gains, out_dir, params_file, namespaces,
+                         locks)
+
+
+def _fly_altitude(args: argparse.Namespace, scenario: Scenario, kinds: list[str], quad: QuadParams,
+                  gains: dict, out_dir: Path, params_file: Path, namespaces: list[str],
+                  locks: list) -> int:
+    """Altitude mode: fly each kind (headless or over DDS), write the CSVs (and the
+    figure), print the table."""
     traces: dict[str, Trace] = {}
+    partial: Optional[PartialRun] = None
     try:
         for kind in kinds:
             if args.headless:
                 traces[kind] = fly_headless(scenario, kind, quad, gains)
             else:
-                for ns, tr in fly_ros(scenario, kind, args, params_file, out_dir, namespaces).items():
+                try:
+                    runs = fly_ros(scenario, kind, args, params_file, out_dir, namespaces)
+                except PartialRun as exc:
+                    runs, partial = exc.traces, exc
+                for ns, tr in runs.items():
                     traces[kind if len(namespaces) == 1 else f"{kind} {ns}"] = tr
+                if partial is not None:
+                    return _partial(PartialRun(traces, partial.status, partial.why), scenario,
+                                    out_dir, args.plot, position=False)
     except KeyboardInterrupt:
         say("interrupted; all nodes stopped")
         return EXIT_INTERRUPTED
