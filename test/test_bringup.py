@@ -129,6 +129,56 @@ def test_a_stalled_recorder_holds_the_lockstep_sim_and_loses_no_sample(ros, tmp_
         np.testing.assert_array_equal(a[column], b[column], err_msg=column)
 
 
+def test_a_setpoint_published_mid_run_is_in_the_trace_and_measured_as_a_second_step(ros, tmp_path):
+    """step_1m in lockstep; at t >= 2 s a plain publish (what `ros2 topic pub --once`
+    sends) of 2 m on altitude_setpoint: the CSV's setpoint column is the controller's
+    (controller_state) and changes once, 1 -> 2 m; the table has a row for that step
+    with its rise and settling; no gust is reported."""
+    from std_msgs.msg import Float64
+
+    from quad_sim.ros import topics
+
+    out_dir = tmp_path / "run"
+    pub = ros.node.create_publisher(Float64, f"/{topics.ALTITUDE_SETPOINT}", topics.PLAIN_QOS)
+    proc = _bringup(ros, "--scenario", "step_1m", "--duration", "8", "--lockstep",
+                    "--out", str(out_dir))
+    lines: list[str] = []
+    try:
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline:   # the progress line once sim time is past 2 s
+            lines.append(proc.stdout.readline())
+            m = re.search(r"t = +([0-9.]+) /", lines[-1])
+            if m and float(m.group(1)) >= 2.0:
+                break
+        else:
+            pytest.fail("the lockstep flight did not pass t = 2 s")
+        ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30.0, "the controller's reader")
+        pub.publish(Float64(data=2.0))
+        rest, _ = proc.communicate(timeout=240.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    lines.append(rest)
+    assert proc.returncode == 0, rest[-3000:]
+    assert "new setpoint 2 m" in rest, rest[-3000:]
+    text = "".join(lines)
+    trace = _csv(out_dir / "altitude-fuzzy_pd.csv")
+    sp = trace["setpoint_m"]
+    moved = np.flatnonzero(np.diff(sp)) + 1
+    assert len(moved) == 1 and sp[0] == 1.0 and sp[-1] == 2.0, sp[moved[0] - 1: moved[0] + 1]
+    t_c = trace["t_s"][moved[0]]
+    assert 2.0 <= t_c < 8.0
+    assert trace["altitude_m"][-1] > 1.5   # it flew to the new setpoint
+    row = next(ln for ln in text.splitlines() if ln.startswith("  step at "))
+    m = re.match(rf"\s+step at {t_c:.1f} s: 1 -> 2 m\s+([0-9.]+)\s+([0-9.-]+)\s+([0-9.]+)", row)
+    assert m, row
+    assert float(m.group(1)) > 0.0   # its rise time
+    header = next(ln for ln in text.splitlines() if ln.startswith("run "))
+    gust_at = header.index("gust peak [m]")
+    fuzzy = next(ln for ln in text.splitlines() if ln.startswith("fuzzy_pd "))
+    assert fuzzy[gust_at:gust_at + 13].strip() == "-", fuzzy
+
+
 @pytest.mark.parametrize("mode", ["altitude", "position"])
 def test_sigint_mid_flight_leaves_the_partial_csv_and_figure(ros, tmp_path, mode):
     """Ctrl-C at t >= 3 s of a 30 s flight (altitude mode in real time, position mode in

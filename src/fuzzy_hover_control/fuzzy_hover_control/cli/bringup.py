@@ -537,20 +537,26 @@ def _progress(monitor, scenario: Scenario, t: float) -> None:
 
 
 def _trace(altitude, state, wind_samples, scenario: Scenario) -> Trace:
-    """A Trace of one vehicle from (stamp, value) samples; one row per distinct stamp."""
+    """A Trace of one vehicle from (stamp, value) samples; one row per distinct stamp.
+    Its setpoint is the one the controller flew to at each sample (controller_state),
+    the last one before where a state is missing, the scenario's before the first."""
     import numpy as np
     alt: dict[float, float] = {}
     for t, z in altitude:
         alt.setdefault(t, z)
     ts = np.array(sorted(t for t in alt if t <= scenario.duration_s + 1e-9))
     z = np.array([alt[t] for t in ts])
-    cmd = {t: w for t, w, _, _ in state}
-    sat = {t: s for t, _, s, _ in state}
+    cmd = {s[0]: s[1] for s in state}
+    sat = {s[0]: s[2] for s in state}
+    flown = {s[0]: s[4] for s in state}
+    setpoint, last = np.empty(len(ts)), scenario.setpoint_m
+    for k, t in enumerate(ts):
+        last = setpoint[k] = flown.get(t, last)
     wind_t = [w[0] for w in wind_samples]
     wind_v = [w[1] for w in wind_samples]
     nan = np.full(len(ts), np.nan)
     wind = np.interp(ts, wind_t, wind_v, left=0.0) if wind_t else np.zeros(len(ts))
-    return Trace(ts, z, nan.copy(), np.full(len(ts), scenario.setpoint_m),
+    return Trace(ts, z, nan.copy(), setpoint,
                  np.array([cmd.get(t, np.nan) for t in ts]), wind, nan.copy(), nan.copy(), nan.copy(),
                  np.array([bool(sat.get(t, False)) for t in ts]))
 

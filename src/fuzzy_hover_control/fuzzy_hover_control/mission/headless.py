@@ -14,6 +14,7 @@ so a lockstep ROS run of the same scenario gives the same numbers.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from typing import Callable, Optional
 
@@ -142,25 +143,63 @@ class SensorDelay:
 
 
 @dataclasses.dataclass(frozen=True)
+class LaterStep:
+    """The response to a setpoint change during a run (``ros2 topic pub`` of a new
+    altitude setpoint): at ``t_s`` from ``from_m`` to ``to_m``, measured until the
+    next change or the end."""
+
+    t_s: float
+    from_m: float
+    to_m: float
+    step: StepMetrics
+
+
+@dataclasses.dataclass(frozen=True)
 class RunMetrics:
-    """The numbers of a run: step response to the setpoint, and gust rejection."""
+    """The numbers of a run: step response to the setpoint, gust rejection, and the
+    response to each later setpoint change (``later``, none in a scenario's own run)."""
 
     step: StepMetrics
     gust: Optional[DisturbanceMetrics]
+    later: tuple = ()
+
+
+def setpoint_changes(trace: Trace) -> list[tuple[float, float, float]]:
+    """(time [s], from [m], to [m]) of each change of the trace's setpoint column
+    (none for a trace without one, as a batch vehicle's, or where it is not finite)."""
+    sp = getattr(trace, "setpoint_m", None)
+    if sp is None:
+        return []
+    sp = np.asarray(sp, dtype=float)
+    moved = (sp[1:] != sp[:-1]) & np.isfinite(sp[1:]) & np.isfinite(sp[:-1])
+    return [(float(trace.t_s[i]), float(sp[i - 1]), float(sp[i])) for i in np.flatnonzero(moved) + 1]
 
 
 def evaluate(trace: Trace, scenario: Scenario, *, settle_band: float = 0.02) -> RunMetrics:
-    """Step metrics up to the gust (or the end), gust metrics after it."""
+    """Step metrics up to the gust (or the end), gust metrics after it, each only
+    until the setpoint the controller flew to (the trace's column) changes; a step
+    response per later change. A trace whose setpoint is the scenario's throughout
+    is measured as the scenario says."""
     t, z = trace.t_s, trace.altitude_m
+    changes = setpoint_changes(trace)
+    first = changes[0][0] if changes else math.inf
     g = scenario.gust
     end = g.start_s if g is not None else t[-1]
-    keep = t <= end
+    keep = (t <= end) & (t < first)
     step = step_metrics(t[keep], z[keep], initial=scenario.initial_altitude_m,
                         setpoint=scenario.setpoint_m, settle_band=settle_band)
     gust = None
-    if g is not None:
+    if g is not None and g.start_s < first:
         band = settle_band * abs(scenario.setpoint_m - scenario.initial_altitude_m)
-        gust = disturbance_metrics(t, z, setpoint=scenario.setpoint_m,
+        window = t < first
+        gust = disturbance_metrics(t[window], z[window], setpoint=scenario.setpoint_m,
                                    disturbance_start_s=g.start_s,
-                                   disturbance_end_s=min(g.end_s, t[-1]), band_m=band)
-    return RunMetrics(step, gust)
+                                   disturbance_end_s=min(g.end_s, t[window][-1]), band_m=band)
+    later = []
+    for i, (t_c, from_m, to_m) in enumerate(changes):
+        until = changes[i + 1][0] if i + 1 < len(changes) else math.inf
+        seg = (t >= t_c) & (t < until)
+        if seg.sum() >= 2 and to_m != from_m:
+            later.append(LaterStep(t_c, from_m, to_m, step_metrics(
+                t[seg], z[seg], initial=from_m, setpoint=to_m, settle_band=settle_band)))
+    return RunMetrics(step, gust, tuple(later))

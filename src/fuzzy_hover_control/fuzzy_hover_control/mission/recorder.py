@@ -243,7 +243,7 @@ class RunMonitor(Node):
         self.namespaces = namespaces
         self.controller_reads = topics.ALTITUDE  # the controller's input (the bringup's start check)
         self.altitude: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
-        self.state: dict[str, list[tuple[float, float, bool, str]]] = {ns: [] for ns in namespaces}
+        self.state: dict[str, list[tuple[float, float, bool, str, float]]] = {ns: [] for ns in namespaces}
         self.wind: dict[str, list[tuple[float, float]]] = {ns: [] for ns in namespaces}
         self.received = 0  # samples taken so far (the bringup takes them in batches)
         for ns in namespaces:
@@ -274,8 +274,9 @@ def altitude_sample(m: Altitude) -> tuple[float, float]:
     return stamp_to_ns(m.header.stamp) * 1e-9, m.altitude_m
 
 
-def state_sample(m: ControllerState) -> tuple[float, float, bool, str]:
-    return stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode
+def state_sample(m: ControllerState) -> tuple[float, float, bool, str, float]:
+    """(stamp [s], command [rad/s], saturated, mode, the setpoint flown to [m])."""
+    return stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode, m.setpoint_m
 
 
 def wind_sample(m: Vector3Stamped) -> tuple[float, float]:

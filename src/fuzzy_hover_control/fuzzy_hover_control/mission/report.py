@@ -73,6 +73,10 @@ def table(scenario: Scenario, results: Mapping[str, RunMetrics], *,
             pr = {**{k: math.nan for k, _ in COLUMNS}, **paper}
             pr["settling_ratio"] = pr["settling_time_s"] / bound
             rows.append([f"  paper ({kind})"] + [_fmt(pr[key], 3) for key, _ in COLUMNS])
+        for later in m.later:   # a setpoint changed during the run: its own step response
+            lr = row(RunMetrics(later.step, None), math.nan)
+            rows.append([f"  step at {later.t_s:.1f} s: {later.from_m:g} -> {later.to_m:g} m"]
+                        + [_fmt(lr[key], 2 if key == "overshoot_pct" else 3) for key, _ in COLUMNS])
     rows.append(["time-optimal bound"] + ["-", _fmt(bound), "0.00", "-", "-", "-", "1.000"])
     if markdown:
         lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
