@@ -206,7 +206,7 @@ def test_bad_workers_and_an_unreachable_scheduler_are_one_line_and_run_nothing(
     with pytest.raises(SystemExit) as exc:
         tune.main(["--workers", "0", "--out", str(out)])
     assert exc.value.code == 2
-    assert "--workers must be >= 1, got 0" in capsys.readouterr().err
+    assert "argument --workers: invalid value: '0' (an integer >= 1)" in capsys.readouterr().err
     monkeypatch.setattr(parallel, "CONNECT_TIMEOUT_S", 1.0)
     assert tune.main(["--scheduler", "tcp://127.0.0.1:9", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()

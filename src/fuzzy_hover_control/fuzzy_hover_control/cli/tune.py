@@ -63,6 +63,26 @@ def say(msg: str) -> None:
     print(f"[hover_tune] {msg}", flush=True)
 
 
+def _int_in(low: int, high: Optional[int] = None):
+    """An argparse type: an integer in [low, high], else argparse's one-line error
+    (``argument --draws: invalid value: '0' (an integer >= 1)``, exit 2)."""
+    allowed = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid value: {text!r} ({allowed})") from None
+        if value < low or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"invalid value: {text!r} ({allowed})")
+        return value
+    return parse
+
+
+#: The options only position tuning reads (--controller fuzzy_position|cascade_pid).
+POSITION_ONLY = ("--budget", "--population", "--guard")
+
+
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="hover_tune", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -76,12 +96,13 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--checkpoint", type=Path,
                     help="JSON checkpoint (default: <out>.checkpoint.json)")
     ap.add_argument("--resume", action="store_true", help="continue from the checkpoint")
-    ap.add_argument("--seed", type=int, default=1, help="random seed (default: %(default)s)")
-    ap.add_argument("--popsize", type=int, default=tuning.TuneSettings.popsize,
+    ap.add_argument("--seed", type=_int_in(0, 2 ** 32 - 1), default=1,
+                    help="random seed (default: %(default)s)")
+    ap.add_argument("--popsize", type=_int_in(1), default=tuning.TuneSettings.popsize,
                     help=f"population = popsize x {len(tuning.SPACE)} (default: %(default)s)")
-    ap.add_argument("--generations", type=int, default=tuning.TuneSettings.generations,
+    ap.add_argument("--generations", type=_int_in(0), default=tuning.TuneSettings.generations,
                     help="generations (default: %(default)s)")
-    ap.add_argument("--robust-draws", type=int, default=0,
+    ap.add_argument("--robust-draws", type=_int_in(0), default=0,
                     help="add the robustness term: fly this many fixed Monte-Carlo draws of "
                          "the gust scenario per candidate (default: %(default)s = off)")
     ap.add_argument("--start-from", type=Path,
@@ -105,23 +126,23 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     pol = ap.add_argument_group("local refinement (--polish)")
     pol.add_argument("--polish", action="store_true",
                      help="refine --start-from locally (compass search, worst-scenario cost)")
-    pol.add_argument("--polish-iterations", type=int, default=tuning.PolishSettings.iterations,
+    pol.add_argument("--polish-iterations", type=_int_in(0), default=tuning.PolishSettings.iterations,
                      help="batches at most (default: %(default)s)")
     pol.add_argument("--polish-step", type=float, default=tuning.PolishSettings.step,
                      help="initial step as a fraction of each bound (default: %(default)s)")
     pol.add_argument("--polish-overshoot", type=float,
                      default=tuning.PolishWeights.overshoot_pct,
                      help="overshoot limit of the polish cost [%%] (default: %(default)s)")
-    pol.add_argument("--polish-robust-draws", type=int, default=0,
+    pol.add_argument("--polish-robust-draws", type=_int_in(0), default=0,
                      help="add the robustness term over this many fixed Monte-Carlo draws "
                           "(default: %(default)s = off)")
     rob = ap.add_argument_group("robustness (Monte-Carlo)")
     rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
-    rob.add_argument("--draws", type=int, default=1000, help="draws (default: %(default)s)")
+    rob.add_argument("--draws", type=_int_in(1), default=1000, help="draws (default: %(default)s)")
     rob.add_argument("--tuned", type=Path, help="tuned YAML to sweep (default: --out)")
     rob.add_argument("--markdown", action="store_true", help="print Markdown tables")
     par = ap.add_argument_group("where the batches fly")
-    par.add_argument("--workers", type=int, metavar="N",
+    par.add_argument("--workers", type=_int_in(1), metavar="N",
                      help="local Dask worker processes (default: the machine's cores, "
                           f"{parallel.default_workers()} here; 1 = this process, no Dask)")
     par.add_argument("--scheduler", metavar="ADDRESS",
@@ -132,36 +153,36 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                      choices=("fuzzy_pd", "fuzzy_position", "cascade_pid", "position"),
                      help="what to tune (default: %(default)s, the altitude sets); 'position': "
                           "the position controllers' --robustness sweep")
-    pos.add_argument("--budget", type=int, default=48,
+    pos.add_argument("--budget", type=_int_in(1), default=48,
                      help="position tuning: evaluations in all, the same for every controller "
                           "(default: %(default)s)")
     pos.add_argument("--guard", action="append", metavar="SCENARIO",
                      help="position tuning: also fly every candidate on this scenario, counting "
                           "only its crash, tilt and settling penalties (repeatable; default: "
                           "position_step_x; 'none': no guard)")
-    pos.add_argument("--population", type=int, default=12,
+    pos.add_argument("--population", type=_int_in(5), default=12,
                      help="position tuning: DE population (default: %(default)s)")
     ap.add_argument("--compare", action="store_true",
                     help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
                          "print the table and write docs/tuning_<scenario>.png")
     args = ap.parse_args(argv)
+    given = sys.argv[1:] if argv is None else argv
+    if args.controller == "fuzzy_pd" or (args.controller == "position" and not args.robustness):
+        extra = [o for o in POSITION_ONLY if any(a == o or a.startswith(o + "=") for a in given)]
+        if extra:
+            ap.error(f"{extra[0]} is position tuning's (--controller fuzzy_position or "
+                     "cascade_pid); altitude tuning's size is --popsize and --generations")
     if args.out is None:
         kind = "fuzzy_pd" if args.controller in ("fuzzy_pd", "position") else args.controller
         args.out = Path(f"config/{kind}_tuned.yaml")
-    if args.popsize < 1 or args.generations < 0 or args.robust_draws < 0 \
-            or args.polish_robust_draws < 0:
-        ap.error("--popsize must be >= 1, --generations, --robust-draws and "
-                 "--polish-robust-draws >= 0")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         ap.error(f"--duration {args.duration}: must be a positive number of seconds")
-    if args.workers is not None and args.workers < 1:
-        ap.error(f"--workers must be >= 1, got {args.workers}")
     if args.workers is not None and args.scheduler is not None:
         ap.error("--workers and --scheduler exclude each other (the scheduler's workers fly)")
     if args.polish and args.start_from is None:
         ap.error("--polish needs --start-from")
-    if args.polish_iterations < 0 or not args.polish_step > 0:
-        ap.error("--polish-iterations must be >= 0 and --polish-step > 0")
+    if not (math.isfinite(args.polish_step) and args.polish_step > 0):
+        ap.error(f"--polish-step {args.polish_step}: must be a positive number")
     return args
 
 
