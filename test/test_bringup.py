@@ -46,6 +46,17 @@ def _wait_for_line(proc: subprocess.Popen, text: str, timeout_s: float) -> list[
     pytest.fail(f"no line with {text!r} within {timeout_s} s:\n{''.join(lines)[-3000:]}")
 
 
+def _wait_for_sim_time(proc: subprocess.Popen, t_s: float, timeout_s: float) -> list[str]:
+    """Read the bringup's lines until its progress line says sim time is past ``t_s``."""
+    lines, deadline = [], time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        lines.append(proc.stdout.readline())
+        m = re.search(r"t = +([0-9.]+) /", lines[-1])
+        if m and float(m.group(1)) >= t_s:
+            return lines
+    pytest.fail(f"the flight did not pass t = {t_s:g} s within {timeout_s:g} s")
+
+
 def test_lockstep_run_equals_headless_and_its_recording_is_complete(ros, tmp_path):
     """Same scenario, same code: the lockstep trace over DDS is the headless one,
     sample for sample, and the MCAP file holds every topic with every sample."""
@@ -96,13 +107,7 @@ def test_a_stalled_recorder_holds_the_lockstep_sim_and_loses_no_sample(ros, tmp_
     proc = _bringup(ros, *common, "--lockstep", "--record", "--out", str(ros_dir))
     try:
         _wait_for_line(proc, "flying", 120.0)
-        deadline = time.monotonic() + 120.0
-        while time.monotonic() < deadline:   # the progress line once sim time is past 1 s
-            m = re.search(r"t = +([0-9.]+) /", proc.stdout.readline())
-            if m and float(m.group(1)) >= 1.0:
-                break
-        else:
-            pytest.fail("the lockstep flight did not pass t = 1 s")
+        _wait_for_sim_time(proc, 1.0, 120.0)
         res = subprocess.run(["pgrep", "-f", f"hover_record.*{ros_dir}"], capture_output=True,
                              text=True)
         (pid,) = [int(p) for p in res.stdout.split()]
@@ -144,14 +149,7 @@ def test_a_setpoint_published_mid_run_is_in_the_trace_and_measured_as_a_second_s
                     "--out", str(out_dir))
     lines: list[str] = []
     try:
-        deadline = time.monotonic() + 120.0
-        while time.monotonic() < deadline:   # the progress line once sim time is past 2 s
-            lines.append(proc.stdout.readline())
-            m = re.search(r"t = +([0-9.]+) /", lines[-1])
-            if m and float(m.group(1)) >= 2.0:
-                break
-        else:
-            pytest.fail("the lockstep flight did not pass t = 2 s")
+        lines = _wait_for_sim_time(proc, 2.0, 120.0)
         ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30.0, "the controller's reader")
         pub.publish(Float64(data=2.0))
         rest, _ = proc.communicate(timeout=240.0)
@@ -190,13 +188,7 @@ def test_sigint_mid_flight_leaves_the_partial_csv_and_figure(ros, tmp_path, mode
             ["--scenario", "position_step_x", "--controller", "fuzzy_position", "--lockstep"])
     proc = _bringup(ros, *args, "--duration", "30", "--plot", "--out", str(out_dir))
     try:
-        deadline = time.monotonic() + 120.0
-        while time.monotonic() < deadline:   # the progress line once sim time is past 3 s
-            m = re.search(r"t = +([0-9.]+) /", proc.stdout.readline())
-            if m and float(m.group(1)) >= 3.0:
-                break
-        else:
-            pytest.fail("the flight did not pass t = 3 s")
+        _wait_for_sim_time(proc, 3.0, 120.0)
         proc.send_signal(signal.SIGINT)
         rest, _ = proc.communicate(timeout=60.0)
     finally:

@@ -605,13 +605,14 @@ def _fly_position(args: argparse.Namespace, scenario: Scenario, quad: QuadParams
     done: dict[str, Any] = {}   # file stem (KIND or KIND-NS) -> trace of each flight so far
 
     def over_dds(kind: str) -> dict:
+        partial: Optional[PartialRun] = None
         try:
             runs = fly_ros(scenario, kind, args, params_file, out_dir, namespaces, position=True)
         except PartialRun as exc:
-            runs = {ns: tr for ns, tr in exc.traces.items()}
-            done.update({kind + ("" if len(runs) == 1 else f"-{ns}"): tr for ns, tr in runs.items()})
-            raise PartialRun(done, exc.status, exc.why) from None
+            runs, partial = exc.traces, exc
         done.update({kind + ("" if len(runs) == 1 else f"-{ns}"): tr for ns, tr in runs.items()})
+        if partial is not None:
+            raise PartialRun(done, partial.status, partial.why) from None
         label = position_mission.label_of(kind)
         return {label if len(runs) == 1 else f"{label} {ns}": tr for ns, tr in runs.items()}
 

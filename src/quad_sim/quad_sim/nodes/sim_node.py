@@ -64,6 +64,7 @@ from quad_sim.ros.runner import main_for
 
 _GIL_SWITCH_S = 0.0005  # [s] real time: how long the loop thread may wait for the GIL
 _WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
+_HOLD_LOG_AFTER_S = 1.0  # lockstep: say a hold for the recorder once it lasts this long [s]
 _REANCHOR_PERIODS = 25  # real time: this many periods behind (50 ms at 500 Hz), restart the deadlines
 _RESEND_S = 0.1  # send a waiting (lockstep, t = 0) or held (end) sample again this often [s]
 _WIND_LIMIT_M_S = 200.0  # wind components beyond this are rejected as bad input [m/s]
@@ -213,9 +214,12 @@ class SimNode(Node):
         self._last_step_ns = now
         self._send_next()
 
+    def _recorder_lag(self) -> int:
+        """Poses published that the recorder has not yet said it wrote (0: no recorder)."""
+        return 0 if self._poses_recorded is None else self._poses_sent - self._poses_recorded
+
     def _recorder_behind(self) -> bool:
-        return (self._poses_recorded is not None
-                and self._poses_sent - self._poses_recorded >= topics.RECORD_AHEAD_SAMPLES)
+        return self._recorder_lag() >= topics.RECORD_AHEAD_SAMPLES
 
     def _send_next(self) -> None:
         """Send the next sample, or hold it (nothing pending) while the recorder is behind."""
@@ -238,10 +242,10 @@ class SimNode(Node):
             return
         if self._held_since is not None:
             held_s = time.monotonic() - self._held_since
-            if held_s > 1.0:
+            if held_s > _HOLD_LOG_AFTER_S:
                 self.get_logger().info(
                     f"lockstep: t = {self.sim.time_s:.3f} s held {held_s:.1f} s for the recorder "
-                    f"({self._poses_sent - (self._poses_recorded or 0)} samples behind)",
+                    f"({self._recorder_lag()} samples behind)",
                     throttle_duration_sec=_WARN_PERIOD_S)
             return
         if self._k == 0 and not self._zero_seen and self._recorders_matched():
