@@ -118,8 +118,10 @@ def test_tuned_preset_holds_a_heavier_vehicle_without_offset(ros, hover_yaml):
 
     def settled():
         s = state.last
+        # the same bounds as the held second below: on a busy host the observer's
+        # correction can still be converging when it first comes within 2 rad/s
         return (s is not None and s.mode == "control" and abs(s.altitude_m - target) <= 0.01
-                and abs(s.i_part_rad_s - 63.0) < 2.0)
+                and abs(s.i_part_rad_s - (math.sqrt(1.15) - 1.0) * HOVER) < 1.0)
     ros.spin_until(settled, 25.0, "2 m held to 1 cm with the hover correction")
     i = len(state.msgs)
     ros.spin_until(lambda: len(state.msgs) - i >= 500, 10.0, "1 s of controller state")
