@@ -200,6 +200,7 @@ class AltitudeFeed:
         self.cmds = Recorder(ros, MotorSpeeds, topics.MOTOR_SPEEDS)
         self.state = Recorder(ros, ControllerState, topics.CONTROLLER_STATE)
         self.sent: list[tuple[int, int]] = []
+        self.probes: set[tuple[int, int]] = set()
         ros.spin_until(lambda: self.pub.get_subscription_count() >= 1
                        and self.cmds.sub.get_publisher_count() >= 1
                        and self.state.sub.get_publisher_count() >= 1, 15.0,
@@ -230,13 +231,16 @@ class AltitudeFeed:
         return self.states(key)[-1]
 
     def probe(self) -> None:
-        """Samples until the first answer: the controller has matched us for sure."""
+        """Samples until the first answer: the controller has matched us for sure.
+        Probes sent before that answer may still be answered later; their stamps
+        are kept in `probes` so a test can tell those answers apart."""
         deadline = time.monotonic() + 10.0
         k = 0
         while not self.cmds.msgs:
             assert time.monotonic() < deadline, "no answer to probe samples"
             m = Altitude()
             m.header.stamp = Time(sec=1, nanosec=k)
+            self.probes.add((1, k))
             self.pub.publish(m)
             k += 1
             self.ros.spin_for(0.05)
@@ -255,8 +259,9 @@ def test_one_command_per_sample_with_its_stamp(ros, hover_yaml):
     cmds = feed.cmds.since(i_cmd)
     got = Counter(stamp_key(c.header.stamp) for c in cmds)
     assert {k: got[k] for k in sent} == dict.fromkeys(sent, 1)  # exactly one each
-    # anything else can only be a watchdog failsafe command (a stall > 0.2 s)
-    others = [c for c in cmds if stamp_key(c.header.stamp) not in set(sent)]
+    # anything else can only be a late answer to a probe sample or a watchdog
+    # failsafe command (a stall > 0.2 s)
+    others = [c for c in cmds if stamp_key(c.header.stamp) not in set(sent) | feed.probes]
     assert all(list(c.rotor_speeds_rad_s) == [FAILSAFE] * 4 for c in others)
     states = [s for s in feed.state.since(i_state) if stamp_key(s.header.stamp) in set(sent)]
     assert Counter(stamp_key(s.header.stamp) for s in states) == Counter(sent)
