@@ -25,7 +25,7 @@ def b():
     return module
 
 
-ROS_BASICS = ("rclpy", "ament_cmake", "rosidl_default_generators")
+ROS_BASICS = ("rclpy", "ament_cmake", "rosidl_default_generators", "tf2_msgs")
 
 
 def _fake_stock_prefix(root: Path, python: str, packages=ROS_BASICS):
@@ -64,9 +64,20 @@ def test_each_missing_prerequisite_is_one_line_naming_its_apt_package(b, monkeyp
     assert "cmake: sudo apt install cmake" in text
     assert "sudo apt install ros-jazzy-ament-cmake" in text
     assert "sudo apt install ros-jazzy-rosidl-default-generators" in text
+    assert "sudo apt install ros-jazzy-tf2-msgs" in text  # the workspace builds it on the wheels only
     assert not any(m.startswith("rclpy") for m in missing)  # the fake prefix has it
     assert f"is for python3.99, not {_this_python()}" in text and "PYTHON=python3.99" in text
-    assert len(missing) == 5
+    assert len(missing) == 6
+
+
+def test_vendored_interfaces_are_built_on_the_wheels_only(b):
+    """tf2_msgs (vendor/, upstream's files) joins the build where the wheels lack it; on a
+    stock install the install's own is used, never overlaid. A plain `colcon build` from the
+    root skips vendor/ (COLCON_IGNORE)."""
+    assert b.vendored_packages(stock=False) == [ROOT / "vendor" / "tf2_msgs"]
+    assert b.vendored_packages(stock=True) == []
+    assert (ROOT / "vendor" / "COLCON_IGNORE").is_file()
+    assert (ROOT / "vendor" / "tf2_msgs" / "package.xml").is_file()
 
 
 def test_the_wheel_set_up_needs_no_ros_nor_colcon(b, monkeypatch):
