@@ -9,6 +9,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # the default vehicle's URDF (python -m quad_sim.urdf writes it; a test checks it is current)
+        ('share/' + package_name + '/urdf', ['urdf/quad.urdf']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
