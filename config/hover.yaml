@@ -49,6 +49,7 @@
     start_recorders: 0             # the bringup sets 1 with --record: t = 0 waits for the recorder
     clock_decimation: 5            # /clock at 100 Hz of sim time (lockstep with wind: every step)
     odom_decimation: 10
+    tf_rate_hz: 100.0              # /tf world -> base_link (the pose); 0 = off
     publish_imu: true              # imu (sensor_msgs/Imu) with every pose: position mode flies on it
     stats_period_s: 10.0
 

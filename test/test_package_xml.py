@@ -47,8 +47,11 @@ NO_ROSDEP_KEY = {
     "psutil": "pip: psutil, a dependency of distributed (the Dask tests look at its processes)",
 }
 # ROS packages the code imports: their module name is their rosdep key.
+# tf2_msgs is one too: on the wheel set-up the workspace builds it from vendor/ (outside
+# src/, so `rosdep install --from-paths src --ignore-src` installs the install's own).
 ROS_MODULES = ("rclpy", "std_msgs", "std_srvs", "geometry_msgs", "nav_msgs", "sensor_msgs", "rosgraph_msgs",
-               "builtin_interfaces", "rcl_interfaces", "ament_index_python", *WORKSPACE_PACKAGES)
+               "builtin_interfaces", "rcl_interfaces", "ament_index_python", "tf2_msgs",
+               *WORKSPACE_PACKAGES)
 
 
 def imports_of(paths: list[Path]) -> dict[str, list[str]]:

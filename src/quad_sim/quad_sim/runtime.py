@@ -79,6 +79,9 @@ class SimSettings:
                                   "end_time_s (lockstep waiting for the wind: every step)", low=1, high=1000)
     odom_decimation: int = param(10, unit="", doc="publish odom every N-th step (pose and altitude "
                                  "go out every step)", low=1, high=1000)
+    tf_rate_hz: float = param(100.0, unit="Hz", doc="publish /tf (world -> base_link: the pose, its "
+                              "stamp) at this rate, on the steps that start each period; at or "
+                              "above rate_hz: every step; 0 = off", low=0.0, high=5000.0)
     publish_imu: bool = param(True, unit="-", doc="publish imu (sensor_msgs/Imu, REP 145) with every "
                               "pose: what controller_node's position mode flies on")
     stats_period_s: float = param(10.0, unit="s", doc="log timing statistics this often (0 = only at exit)",
@@ -103,7 +106,8 @@ SIM_NODE = NodeSpec("sim_node", {"quad": (QuadParams, ""), "sim": (SimSettings, 
                                "publish_imu",
                                "start_recorders",
                                "initial_x_m", "initial_y_m", "initial_z_m", "initial_yaw_rad",
-                               "initial_roll_rad", "initial_pitch_rad"))
+                               "initial_roll_rad", "initial_pitch_rad",
+                               "tf_rate_hz"))
 
 
 class CommandGate:

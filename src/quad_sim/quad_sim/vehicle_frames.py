@@ -15,7 +15,7 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 from quad_sim.vehicle import QuadParams, rotor_mixing
 
@@ -79,15 +79,15 @@ def rotor_radius_m(p: QuadParams) -> float:
 
 
 class RateDecimator:
-    """Passes on the samples of a stream at ``rate_hz`` that start a period of ``out_rate_hz``.
+    """Which samples of a stream at ``rate_hz`` start a period of ``out_rate_hz`` (<= ``rate_hz``).
 
-    A sample stamped t [ns] is due when it is the first one in its output period
-    (floor(t * out_rate_hz) has grown since the last due sample), so over sim time
-    exactly ``out_rate_hz`` samples a second go out, also when ``rate_hz`` is no
-    multiple of it; a sample sent again (same stamp) is never due twice, and a
-    restart of a counter in the caller does not matter. Half a step of slack
-    keeps a stamp rounded to the nanosecond on the side of the boundary it meant.
-    ``out_rate_hz`` 0: never due.
+    A sample stamped t [ns] is due when it is the first one in its output period:
+    floor(t * out_rate_hz) is larger than at the sample before it, t - 1/rate_hz. So
+    over sim time exactly ``out_rate_hz`` samples a second are due, also when
+    ``rate_hz`` is no multiple of it; the answer depends on the stamp alone, so a
+    sample sent again (sample 0 while the sim waits, the held last one) is due again,
+    as its pose goes out again. Half a step of slack keeps a stamp rounded to the
+    nanosecond on the side of the boundary it meant. ``out_rate_hz`` 0: never due.
     """
 
     def __init__(self, rate_hz: float, out_rate_hz: float) -> None:
@@ -97,15 +97,14 @@ class RateDecimator:
             raise ValueError(f"out_rate_hz = {out_rate_hz!r} must be in [0, rate_hz = {rate_hz:g}] Hz")
         self.rate_hz = rate_hz
         self.out_rate_hz = out_rate_hz
-        self._slack_ns = 0.5e9 / rate_hz
-        self._last: Optional[int] = None
+        self._step_ns = 1e9 / rate_hz
+        self._slack_ns = 0.5 * self._step_ns
+
+    def _period(self, t_ns: float) -> int:
+        return math.floor((t_ns + self._slack_ns) * self.out_rate_hz * 1e-9)
 
     def due(self, stamp_ns: int) -> bool:
-        """True if the sample stamped ``stamp_ns`` goes out (each stamp at most once)."""
+        """True if the sample stamped ``stamp_ns`` is the first of its output period."""
         if self.out_rate_hz == 0.0:
             return False
-        period = math.floor((stamp_ns + self._slack_ns) * self.out_rate_hz * 1e-9)
-        if self._last is not None and period <= self._last:
-            return False
-        self._last = period
-        return True
+        return self._period(stamp_ns) > self._period(stamp_ns - self._step_ns)

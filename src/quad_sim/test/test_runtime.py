@@ -205,6 +205,7 @@ def test_sim_settings_defaults_are_valid():
     ("command_timeout_s", 0.0), ("command_timeout_s", -5.0), ("wind_timeout_s", 61.0),
     ("lockstep_timeout_s", 0.0), ("initial_z_m", -0.1), ("initial_yaw_rad", 3.2),
     ("odom_decimation", 0), ("stats_period_s", -1.0), ("lockstep_wait_for_wind", 1),
+    ("tf_rate_hz", -1.0), ("tf_rate_hz", 5001.0),
 ])
 def test_sim_settings_refuses_bad_values_naming_the_field(field, value):
     with pytest.raises(ValueError, match=f"'{field}'"):
@@ -214,7 +215,7 @@ def test_sim_settings_refuses_bad_values_naming_the_field(field, value):
 @pytest.mark.parametrize("field,value", [
     ("time_mode", "lockstep"), ("stale_command_policy", "min"), ("stale_command_policy", "hold"),
     ("rate_hz", 10.0), ("rate_hz", 5000), ("substeps", 100), ("initial_yaw_rad", -math.pi),
-    ("stats_period_s", 0.0),
+    ("stats_period_s", 0.0), ("tf_rate_hz", 0.0), ("tf_rate_hz", 5000.0),
 ])
 def test_sim_settings_accepts_values_at_the_edges(field, value):
     s = SimSettings(**{field: value})

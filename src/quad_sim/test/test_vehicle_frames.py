@@ -73,13 +73,11 @@ def test_decimator_gives_exactly_the_rate_over_sim_time(out_hz):
     assert max(gaps) - min(gaps) <= 1  # spread evenly
 
 
-def test_decimator_every_fifth_step_at_100_hz_and_never_twice_a_stamp():
+def test_decimator_every_fifth_step_at_100_hz_a_resent_sample_again():
     d = RateDecimator(500.0, 100.0)
-    out = []
-    for k in range(21):
-        out += [k] * d.due(k * DT_NS)
-        assert not d.due(k * DT_NS)  # a sample sent again is not due again
+    out = [k for k in range(21) if d.due(k * DT_NS)]
     assert out == [0, 5, 10, 15, 20]
+    assert d.due(0) and d.due(0) and not d.due(DT_NS)  # by the stamp alone: a resend goes out too
 
 
 def test_decimator_tolerates_a_stamp_off_by_a_nanosecond():

@@ -4,7 +4,11 @@ Subscribes ``motor_speeds`` (hover_msgs/MotorSpeeds) and ``wind``
 (geometry_msgs/Vector3Stamped, world ENU, m/s); publishes ``pose``
 (geometry_msgs/PoseStamped), ``imu`` (sensor_msgs/Imu, REP 145, the pose's
 stamp; unless ``publish_imu`` is false), ``altitude`` (hover_msgs/Altitude)
-every step and ``odom`` (nav_msgs/Odometry) every ``odom_decimation`` steps.
+every step and ``odom`` (nav_msgs/Odometry) every ``odom_decimation`` steps;
+``/tf`` (tf2_msgs/TFMessage: world -> base_link, the pose and its stamp) on
+the steps that start each period of ``tf_rate_hz``, and once, latched,
+``/tf_static`` (base_link -> rotor_1..4) and ``robot_description`` (the URDF,
+quad_sim.urdf); in a namespace the frame ids carry it (``quad1/base_link``).
 
 The sim is the clock of the system: samples are stamped with sim time
 (k / rate_hz) and ``/clock`` carries it, so the other nodes run with
@@ -48,6 +52,8 @@ from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
+from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 from std_msgs.msg import UInt64
 
 from hover_msgs.msg import Altitude, MotorSpeeds
@@ -57,10 +63,13 @@ from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
 from quad_sim.runtime import (SIM_NODE, AnswerWait, ChangeLog, CommandGate, PeriodStats, SimSettings,
                               WindGate)
 from quad_sim.ros import domains, topics
-from quad_sim.ros.convert import fill_imu, make_imu, stamp_to_ns
+from quad_sim.ros.convert import fill_imu, make_imu, s_to_stamp, stamp_to_ns
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, reader_count
 from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
+from quad_sim.ros.tf import fill_body_tf, make_body_tf, robot_description, static_tf
+from quad_sim.urdf import vehicle_urdf
+from quad_sim.vehicle_frames import RateDecimator, frame_prefix, rotor_frames
 
 _GIL_SWITCH_S = 0.0005  # [s] real time: how long the loop thread may wait for the GIL
 _WARN_PERIOD_S = 2.0  # throttle for repeated warnings [s]
@@ -97,6 +106,12 @@ class SimNode(Node):
         # otherwise its readers only keep their time: every clock_decimation-th step.
         wind_ticks = self._lockstep and self.settings.lockstep_wait_for_wind
         self._clock_every = 1 if wind_ticks else self.settings.clock_decimation
+        self._frame_prefix = frame_prefix(self.get_namespace())
+        self._tf_due = RateDecimator(self.settings.rate_hz, min(self.settings.tf_rate_hz,
+                                                                self.settings.rate_hz))
+        self._tf_pub = (self.create_publisher(TFMessage, topics.TF, topics.TF_QOS)
+                        if self.settings.tf_rate_hz > 0.0 else None)
+        self._publish_vehicle_model(self.params.values["quad"])
         self._commanders = 0  # publishers of motor_speeds last warned about
         self._make_messages()
         self._zero_seen = False  # sample 0 went out with every recorder matched (start_recorders)
@@ -361,7 +376,7 @@ class SimNode(Node):
         if n == 0:
             return True
         controllers = set(publisher_nodes(self, topics.MOTOR_SPEEDS))
-        streams = (self._pose_pub, self._odom_pub, self._alt_pub, self._imu_pub)
+        streams = (self._pose_pub, self._odom_pub, self._alt_pub, self._imu_pub, self._tf_pub)
         return all(reader_count(self, pub.topic_name, controllers) >= n for pub in streams
                    if pub is not None)
 
@@ -437,6 +452,18 @@ class SimNode(Node):
         self._odom_msg.pose.pose = self._pose_msg.pose
         self._imu_msg = make_imu(topics.BODY_FRAME)
         self._imu_msg.header.stamp = self._pose_msg.header.stamp  # one stamp object, shared
+        self._tf_msg, self._tf_transform = make_body_tf(self._pose_msg.header,
+                                                        self._frame_prefix + topics.BODY_FRAME)
+
+    def _publish_vehicle_model(self, quad: QuadParams) -> None:
+        """/tf_static (the rotor frames) and robot_description (the URDF): latched, sent once."""
+        prefix = self._frame_prefix
+        self._tf_static_pub = self.create_publisher(TFMessage, topics.TF_STATIC, topics.TF_STATIC_QOS)
+        self._tf_static_pub.publish(static_tf(s_to_stamp(self.sim.time_s), prefix + topics.BODY_FRAME,
+                                              prefix, rotor_frames(quad)))
+        self._description_pub = self.create_publisher(String, topics.ROBOT_DESCRIPTION,
+                                                      topics.ROBOT_DESCRIPTION_QOS)
+        self._description_pub.publish(robot_description(vehicle_urdf(quad, prefix)))
 
     def _publish_sample(self, k: int) -> int:
         """Publish the state after k steps; returns its stamp [ns]. The controller's
@@ -463,6 +490,9 @@ class SimNode(Node):
         q.x, q.y, q.z, q.w = qx, qy, qz, qw
         self._pose_pub.publish(pose)
         self._poses_sent += 1
+        if self._tf_pub is not None and self._tf_due.due(stamp_ns):  # the other steps: one test
+            fill_body_tf(self._tf_transform, (p.x, p.y, p.z), (qx, qy, qz, qw))
+            self._tf_pub.publish(self._tf_msg)
         if self._imu_pub is not None:
             self._imu_pub.publish(fill_imu(self._imu_msg, (qx, qy, qz, qw), sim.body_rates_flu_rad_s,
                                            sim.specific_force_flu_m_s2))

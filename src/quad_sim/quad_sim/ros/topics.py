@@ -7,6 +7,10 @@ Names are relative, so ``--ros-args -r __ns:=/quad1`` (or the bringup's
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                        ReliabilityPolicy)
 
+# the frame names, defined ROS-free (re-exported: the nodes name them from here)
+from quad_sim.vehicle_frames import BODY_FRAME as BODY_FRAME
+from quad_sim.vehicle_frames import WORLD_FRAME as WORLD_FRAME
+
 # Streams produced at the sim rate (pose, imu, altitude, odom) and the command
 # answering each sample (motor_speeds, controller_state). Reliable, so lockstep
 # never loses a step and a count of messages is meaningful; KEEP_LAST, so a slow
@@ -89,5 +93,18 @@ CLOCK = "/clock"                         # rosgraph_msgs/Clock; remapped per veh
 TRIGGER_GUST = "trigger_gust"                  # hover_msgs/srv/TriggerGust
 TRIGGER_DEFAULT_GUST = "trigger_default_gust"  # std_srvs/srv/Trigger
 
-WORLD_FRAME = "world"
-BODY_FRAME = "base_link"
+# Transforms and the vehicle's model, read by tf2_ros, RViz2 and Foxglove. /tf and
+# /tf_static are absolute: the vehicles of a fleet share one tree under WORLD_FRAME,
+# their frame ids carrying the namespace (quad_sim.vehicle_frames.frame_prefix). The
+# QoS are tf2_ros's own (DynamicBroadcasterQoS, StaticBroadcasterQoS) and
+# robot_state_publisher's, so that their readers match.
+TF = "/tf"                               # tf2_msgs/TFMessage: world -> base_link, at tf_rate_hz
+TF_STATIC = "/tf_static"                 # tf2_msgs/TFMessage: base_link -> rotor_1..4, latched
+ROBOT_DESCRIPTION = "robot_description"  # std_msgs/String: the URDF (quad_sim.urdf), latched
+TF_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                    reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.VOLATILE)
+TF_STATIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                           reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ROBOT_DESCRIPTION_QOS = TF_STATIC_QOS
