@@ -24,7 +24,8 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
-from std_msgs.msg import Float64, UInt64
+from std_msgs.msg import Float64, String, UInt64
+from tf2_msgs.msg import TFMessage
 
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from quad_sim.ros import topics
@@ -42,6 +43,13 @@ VEHICLE_TOPICS = (
     (topics.WIND, Vector3Stamped, topics.RECORD_LATCHED_QOS),  # the latched value too
     (topics.ALTITUDE_SETPOINT, Float64, None),  # None: latched and plain publishers (subscribe_input)
     (topics.POSITION_SETPOINT, PointStamped, None),
+    (topics.ROBOT_DESCRIPTION, String, topics.RECORD_LATCHED_QOS),  # latched: sent once at start
+)
+# (topic, type, QoS) recorded once: every vehicle's sim publishes on them (namespaced frame
+# ids), so that a recording shows the vehicles in 3D (Foxglove, any MCAP player).
+SHARED_TOPICS = (
+    (topics.TF, TFMessage, topics.RECORD_QOS),
+    (topics.TF_STATIC, TFMessage, topics.RECORD_LATCHED_QOS),  # latched: sent once at start
 )
 _PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
                "int32", "uint32", "int64", "uint64", "string", "wstring"}
@@ -144,6 +152,8 @@ class Recorder(Node):
         for ns in namespaces:
             for name, msg_type, qos in VEHICLE_TOPICS:
                 self._record(f"/{ns}/{name}" if ns else f"/{name}", msg_type, qos)
+        for name, msg_type, qos in SHARED_TOPICS:
+            self._record(name, msg_type, qos)
         if record_clock:  # each vehicle's sim publishes its own clock (see bringup)
             for ns in namespaces:
                 self._record(f"/{ns}{topics.CLOCK}" if ns else topics.CLOCK, Clock, topics.CLOCK_QOS)
