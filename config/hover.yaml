@@ -46,6 +46,7 @@
     initial_pitch_rad: 0.0
     rotor_thrust_scale: [1.0, 1.0, 1.0, 1.0]  # plant fault: per-rotor thrust and torque, (0, 2]
     start_on_first_command: false  # the bringup sets true: t = 0 is when control starts
+    start_held: false              # the bringup sets true in real time: t = 0 waits for its start
     start_recorders: 0             # the bringup sets 1 with --record: t = 0 waits for the recorder
     clock_decimation: 5            # /clock at 100 Hz of sim time (lockstep with wind: every step)
     odom_decimation: 10

@@ -139,10 +139,25 @@ def test_failsafe_when_one_input_goes_stale_and_recovery(stale):
 def test_an_input_never_heard_of_counts_from_the_first_sample():
     sup, _ = make()
     assert sup.on_tick(100.0) is None  # nothing yet: idle
-    sup.on_pose(0, (0.0, 0.0, 0.0), LEVEL, 1.0)
+    sup.on_pose(DT_NS, (0.0, 0.0, 0.0), LEVEL, 1.0)
     assert sup.on_tick(1.1) is None
     d = sup.on_tick(1.3)
     assert d.mode == "failsafe" and "no imu yet" in d.reason
+
+
+def test_a_sim_holding_t0_is_waited_for_and_staleness_counts_from_the_first_later_sample():
+    """As in altitude mode: re-sends of sample 0 coming late (or its imu not yet heard of)
+    while the sim holds t = 0 are waiting; the watchdog counts from the first sample
+    stamped after 0."""
+    sup, _ = make()
+    sup.on_pose(0, (0.0, 0.0, 0.0), LEVEL, 1.0)  # imu not heard of yet
+    assert sup.on_tick(1.0 + 10 * TIMEOUT) is None
+    assert pair(sup, 0, 4.0)[1].mode == "control"
+    assert sup.on_tick(4.0 + 10 * TIMEOUT) is None
+    pair(sup, 1, 7.0)  # released: sim time moves
+    assert sup.on_tick(7.0 + 0.99 * TIMEOUT) is None
+    d = sup.on_tick(7.0 + TIMEOUT + 0.01)
+    assert d.mode == "failsafe" and "no pose for" in d.reason and "no imu for" in d.reason
 
 
 @pytest.mark.parametrize("which", ["pose", "imu"])

@@ -69,7 +69,7 @@ def test_fresh_samples_are_controlled():
 
 def test_failsafe_after_timeout_with_documented_speed():
     sup, _ = make(failsafe_margin_rad_s=20.0)
-    feed(sup, 1)  # last fresh sample at now = 100.0
+    feed(sup, 1, t0=0.002)  # last fresh sample at now = 100.0
     assert sup.on_tick(100.0 + 0.99 * TIMEOUT) is None  # not yet stale
     d = sup.on_tick(100.0 + TIMEOUT + 0.01)
     assert d is not None and d.mode == "failsafe" and sup.mode == "failsafe"
@@ -106,6 +106,19 @@ def test_failsafe_on_nonfinite_sample(stamp, alt):
     assert sup.last_altitude_m == 1.0  # the state message keeps the last finite altitude
     again = sup.on_altitude(stamp, alt, 100.012)
     assert again.mode == "failsafe" and not again.mode_changed and again.reason == ""
+
+
+def test_a_sim_holding_t0_is_waited_for_and_staleness_counts_from_the_first_later_sample():
+    """A sim that holds t = 0 re-sends sample 0 while the mission starts (start_held): a
+    late re-send is waiting, not a fault; once a sample stamped after 0 came, it is."""
+    sup, _ = make()
+    assert sup.on_altitude(0.0, 0.0, 100.0).mode == "control"
+    assert sup.on_tick(100.0 + 10 * TIMEOUT) is None  # re-sends late (a busy start): no failsafe
+    assert sup.on_altitude(0.0, 0.0, 103.0).mode == "control"
+    assert sup.on_altitude(0.002, 0.0, 103.1).mode == "control"  # released: sim time moves
+    assert sup.on_tick(103.1 + 0.99 * TIMEOUT) is None
+    d = sup.on_tick(103.1 + TIMEOUT + 0.01)
+    assert d is not None and d.mode == "failsafe" and "no altitude for" in d.reason
 
 
 def test_nonfinite_first_sample_fails_safe_from_idle():

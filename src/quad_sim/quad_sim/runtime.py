@@ -63,6 +63,10 @@ class SimSettings:
     start_on_first_command: bool = param(False, unit="-", doc="hold sim time at 0 (the sample "
                                          "re-sent every 0.1 s) until the first valid command "
                                          "arrives; lockstep always does")
+    start_held: bool = param(False, unit="-", doc="hold sim time at 0 as start_on_first_command "
+                             "does, and also until a message (std_msgs/Empty) on start; "
+                             "hover_bringup sets it in real time and releases its sims together "
+                             "once every controller has answered its sim's first sample")
     start_recorders: int = param(0, unit="", doc="while sim time is held at 0: also wait until this "
                                  "many recorders read the streams (pose, imu, altitude and odom each "
                                  "have that many readers besides the nodes commanding the sim); "
@@ -103,6 +107,7 @@ class SimSettings:
 #: start-up (a runtime change is refused rather than ignored).
 SIM_NODE = NodeSpec("sim_node", {"quad": (QuadParams, ""), "sim": (SimSettings, "")},
                     read_only=("time_mode", "rate_hz", "clock_decimation", "start_on_first_command",
+                               "start_held",
                                "publish_imu",
                                "start_recorders",
                                "initial_x_m", "initial_y_m", "initial_z_m", "initial_yaw_rad",

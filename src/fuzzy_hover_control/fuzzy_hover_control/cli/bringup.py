@@ -39,7 +39,7 @@ from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
 from fuzzy_hover_control.mission.params_file import dump as params_file_text
 from fuzzy_hover_control.mission.params_file import find_config_dir
 from fuzzy_hover_control.mission import position_ros
-from fuzzy_hover_control.mission.processes import ProcessGroup
+from fuzzy_hover_control.mission.processes import ProcessGroup, write_line
 from fuzzy_hover_control.mission.report import table
 from fuzzy_hover_control.mission.scenario import Scenario
 from fuzzy_hover_control.mission.start_checks import (EXIT_BAD_START, BadStart,
@@ -133,7 +133,7 @@ def _check_stop() -> None:
 
 
 def say(msg: str) -> None:
-    print(f"[hover_bringup] {msg}", flush=True)
+    write_line(f"[hover_bringup] {msg}")
 
 
 # ---------------------------------------------------------------- parameters
@@ -172,6 +172,8 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
                                 "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
+            # real time: and when the bringup releases every sim at once (_release_sims)
+            "start_held": not lockstep,
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
         out[f"{prefix}/disturbance_node"] = dist
         for node, extra in position_mission.node_parameters(scenario).items():
@@ -431,10 +433,11 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
     """Before the sim starts: every controller's state and every disturbance
     node's wind are read by ``readers`` subscribers (the monitor and the
     recorder), and the controller listens for altitude. (A disturbance node
+        if not args.lockstep:
+            _release_sims(executor, monitor, group)
     still starting when a short lockstep run ended left a recording without
     wind.)"""
     from quad_sim.ros import domains, topics
-    deadline = time.monotonic() + _START_TIMEOUT_S
 
     def missing(ns: str) -> list[str]:
         base = f"/{ns}/" if ns else "/"
@@ -446,16 +449,8 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
                 if (n := monitor.count_subscribers(base + t)) < readers]
         return out
 
-    while any(missing(ns) for ns in monitor.namespaces):
-        executor.spin_once(timeout_sec=0.05)
-        _check_stop()
-        dead = group.first_exited()
-        if dead is not None:
-            raise _ChildExited(dead.name)
-        if time.monotonic() > deadline:
-            late = [m for ns in monitor.namespaces for m in missing(ns)]
-            raise SystemExit(f"[hover_bringup] error: the nodes did not come up within "
-                             f"{_START_TIMEOUT_S:g} s: {'; '.join(late)}")
+    _wait_for(executor, group, lambda: [m for ns in monitor.namespaces for m in missing(ns)],
+              "the nodes did not come up")
     # Our sims are not started yet, so any publisher of their topics now is another's: a
     # second look at the graph, seconds after the first (discovery may have been slow then).
     sim_topics = {f"{'/' + ns if ns else ''}/{t}" for ns in monitor.namespaces
@@ -487,6 +482,47 @@ def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optio
             return dead.name
         t = monitor.sim_time_s()
         if t != last_t:
+def _release_sims(executor, monitor, group: ProcessGroup) -> None:
+    """Real time: the sims hold t = 0 (start_held) until every controller has answered
+    its sim's first sample, the mission's graph matched; then all are released at once
+    (topics.START), so the start-up of nine processes on a busy machine costs waiting,
+    not a failsafe, and the vehicles' t = 0 is one instant."""
+    from rclpy.duration import Duration
+    from std_msgs.msg import Empty
+
+    from quad_sim.ros import topics
+    pubs = [monitor.create_publisher(Empty, f"/{ns}/{topics.START}" if ns else f"/{topics.START}",
+                                     topics.PLAIN_QOS) for ns in monitor.namespaces]
+
+    def waiting() -> list[str]:
+        out = [f"{'/' + ns if ns else ''}/{topics.CONTROLLER_STATE}: its sim's first sample "
+               "not answered yet" for ns in monitor.namespaces if not monitor.state[ns]]
+        return out + [f"no sim reads {p.topic_name}" for p in pubs if p.get_subscription_count() < 1]
+
+    _wait_for(executor, group, waiting, "the sims were not ready to start")
+    for pub in pubs:
+        pub.publish(Empty())
+    for pub in pubs:
+        if not pub.wait_for_all_acked(Duration(seconds=_START_TIMEOUT_S)):
+            raise SystemExit(f"[hover_bringup] error: {pub.topic_name}: the sim did not take the "
+                             f"start within {_START_TIMEOUT_S:g} s")
+
+
+def _wait_for(executor, group: ProcessGroup, missing, what: str) -> None:
+    """Spin until ``missing()`` lists nothing, for _START_TIMEOUT_S at most; a child that
+    exits meanwhile raises _ChildExited, the timeout ends the run naming what is missing."""
+    deadline = time.monotonic() + _START_TIMEOUT_S
+    while missing():
+        executor.spin_once(timeout_sec=0.05)
+        _check_stop()
+        dead = group.first_exited()
+        if dead is not None:
+            raise _ChildExited(dead.name)
+        if time.monotonic() > deadline:
+            raise SystemExit(f"[hover_bringup] error: {what} within {_START_TIMEOUT_S:g} s: "
+                             f"{'; '.join(missing())}")
+
+
             last_t, last_change = t, time.monotonic()
         elif time.monotonic() - last_change > _STALL_TIMEOUT_S:
             raise SystemExit(f"[hover_bringup] error: sim time stuck at {t:.3f} s for "

@@ -21,8 +21,9 @@ out:
   stamp, not flown on), the controller refusing a pair (``valid`` False), more
   than one publisher of the pose or the imu (unless
   ``accept_multiple_altitude_publishers``), or no pose or no imu for
-  ``altitude_timeout_s`` (wall clock, checked by the watchdog; an input never
-  heard of counts from the first sample of the other): every rotor gets
+  ``altitude_timeout_s`` (wall clock, checked by the watchdog from the first
+  sample stamped after 0, as in altitude mode: a sim holding t = 0 is waiting;
+  an input never heard of counts from that sample of the other): every rotor gets
   ``hover - failsafe_margin_rad_s`` (the altitude mode's failsafe: a slow,
   level-commanded descent, no torque asked), the controller is reset on entry
   and control resumes with the next complete fresh pair.
@@ -91,7 +92,7 @@ class PositionSupervisor:
         self._pose: dict[int, tuple] = {}   # stamp -> (position, orientation), unpaired
         self._imu: dict[int, tuple] = {}    # stamp -> (orientation, angular velocity), unpaired
         self._fresh_s = {name: -math.inf for name in INPUTS}
-        self._first_s = math.inf            # first sample of either input (watchdog clock)
+        self._first_s = math.inf            # first sample stamped after 0, either input (watchdog clock)
         self._answered: Optional[PositionDecision] = None  # the last stamp answered by control
 
     @staticmethod
@@ -176,7 +177,8 @@ class PositionSupervisor:
                                                  tuple(angular_velocity_flu_rad_s)), now_s)
 
     def _on_sample(self, name: str, stamp_ns: int, values: tuple, now_s: float) -> Optional[PositionDecision]:
-        self._first_s = min(self._first_s, now_s)
+        if stamp_ns > 0:
+            self._first_s = min(self._first_s, now_s)
         if name in self.source_fault:
             return self._enter("failsafe", self.source_fault[name], stamp_ns)
         if not _finite([v for part in values for v in part]):
@@ -217,8 +219,8 @@ class PositionSupervisor:
 
     def on_tick(self, now_s: float) -> Optional[PositionDecision]:
         """Watchdog: the failsafe decision if the pose or the imu is stale, else None."""
-        if self._first_s == math.inf:
-            return None  # never had a sample: nothing to fail from yet
+        if self._first_s == math.inf:  # no sample stamped after 0: idle, or the sim holds t = 0
+            return self._enter("failsafe", "", None) if self.mode == "failsafe" else None
         timeout = self.settings.altitude_timeout_s
         stale = []
         for name in INPUTS:

@@ -9,7 +9,9 @@ watchdog tick, which command goes out:
 * ``failsafe``: the sample is non-finite or outside the plausible band
   [``min_valid_altitude_m``, ``max_valid_altitude_m``] (a sensor glitch, not
   a place the vehicle can be: it is not flown on), or no sample arrived for
-  ``altitude_timeout_s``, or the altitude comes from more than one publisher
+  ``altitude_timeout_s`` once a sample stamped after 0 has come (a sim that
+  holds t = 0 re-sends its first sample while the mission starts; a late
+  re-send there is waiting, not a fault), or the altitude comes from more than one publisher
   (:meth:`AltitudeSupervisor.on_altitude_publishers`: two sims' samples
   interleaved are no altitude of one vehicle): every rotor gets ``hover - failsafe_margin_rad_s``
   (clamped to the rotor limits), a slow descent that the ground ends. The
@@ -141,6 +143,7 @@ class AltitudeSupervisor:
         self.failsafe_output = failsafe_output(settings, quad)
         self.mode = "idle"  # until the first sample: nothing to control on yet
         self._last_fresh_s = -math.inf
+        self._moving = False  # a sample stamped after 0 has come: staleness counts from then
         self.last_altitude_m = 0.0  # last finite altitude seen [m] (for the state message)
         self.source_fault: Optional[str] = None  # why the altitude's source is not trusted
 
@@ -203,6 +206,7 @@ class AltitudeSupervisor:
             return self._enter("failsafe", f"implausible altitude {altitude_m:g} m, outside "
                                            f"[{lo:g}, {hi:g}] m (min/max_valid_altitude_m)")
         self._last_fresh_s = now_s
+        self._moving = self._moving or stamp_s > 0.0
         self.last_altitude_m = float(altitude_m)
         out = self.controller.update(stamp_s, altitude_m, self.setpoint_m)
         if not out.valid:
@@ -219,8 +223,8 @@ class AltitudeSupervisor:
         age = now_s - self._last_fresh_s
         if age <= self.settings.altitude_timeout_s:
             return None
-        if self.mode == "idle":
-            return None  # never had altitude: nothing to fail from yet
+        if self.mode == "idle" or (self.mode == "control" and not self._moving):
+            return None  # no altitude yet, or answering a sim that holds t = 0: nothing to fail from
         return self._enter("failsafe", f"no altitude for {age:.3f} s "
                                        f"(altitude_timeout_s = {self.settings.altitude_timeout_s:g})")
 

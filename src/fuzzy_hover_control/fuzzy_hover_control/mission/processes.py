@@ -16,6 +16,18 @@ import time
 from typing import Callable, Optional, TextIO
 
 
+_SINK_LOCK = threading.Lock()  # the children's reader threads and the bringup share a sink
+
+
+def write_line(text: str, sink: Optional[TextIO] = None) -> None:
+    """Write one whole line and flush: print() writes the text and the newline apart,
+    so lines printed from several threads could run together."""
+    out = sink if sink is not None else sys.stdout
+    with _SINK_LOCK:
+        out.write(text + "\n")
+        out.flush()
+
+
 class Child:
     """One running executable whose output is forwarded line by line."""
 
@@ -40,7 +52,7 @@ class Child:
             line = line.rstrip("\n")
             self.lines.append(line)
             if self._echo(line):
-                print(f"[{self.name}] {line}", file=self._sink, flush=True)
+                write_line(f"[{self.name}] {line}", self._sink)
 
     @property
     def pid(self) -> int:

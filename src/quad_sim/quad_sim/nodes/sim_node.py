@@ -17,7 +17,9 @@ The sim is the clock of the system: samples are stamped with sim time
 * ``realtime``: a loop thread steps on absolute wall-clock deadlines
   (t0 + k/rate_hz, so the rate never drifts); ``/clock`` goes out every
   ``clock_decimation`` steps. With ``start_on_first_command`` the sim holds
-  t = 0 until a controller answers, so a mission's t = 0 is its start; at
+  t = 0 until a controller answers, so a mission's t = 0 is its start (with
+  ``start_held`` also until a message on ``start``: hover_bringup releases
+  all its sims together once the mission's graph is matched); at
   ``end_time_s`` it holds the last sample, sent again every 0.1 s.
 * ``lockstep``: the sim publishes the sample of step k (and ``/clock``: every
   step with ``lockstep_wait_for_wind``, else every ``clock_decimation`` steps
@@ -54,7 +56,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
-from std_msgs.msg import UInt64
+from std_msgs.msg import Empty, UInt64
 
 from hover_msgs.msg import Altitude, MotorSpeeds
 from quad_sim.physics.dynamics import QuadSim
@@ -120,6 +122,9 @@ class SimNode(Node):
                                  event_callbacks=self._command_watch.callbacks)
         # PLAIN_QOS matches the latched disturbance node and a plain `ros2 topic pub` alike.
         self.create_subscription(Vector3Stamped, topics.WIND, self._on_wind, topics.PLAIN_QOS)
+        self._released = not self.settings.start_held  # start_held: t = 0 until a message on start
+        if not self._released:
+            self.create_subscription(Empty, topics.START, self._on_start, topics.PLAIN_QOS)
 
         s = self.settings
         self.get_logger().info(
@@ -200,6 +205,13 @@ class SimNode(Node):
         self._wind_stamp_ns = stamp_to_ns(msg.header.stamp)
         self._inputs_changed()
 
+    def _on_start(self, _msg: Empty) -> None:
+        if self._released:
+            return
+        self._released = True
+        self.get_logger().info("released: sim time starts with the answer to sample 0")
+        self._inputs_changed()
+
     def _inputs_changed(self) -> None:
         if self._lockstep:
             self._lockstep_step()
@@ -213,7 +225,7 @@ class SimNode(Node):
 
     def _lockstep_step(self, forced: bool = False) -> None:
         """Step if the pending sample has its inputs (or ``forced``), then send the next."""
-        if self._ended or self._pending_ns is None:
+        if self._ended or self._pending_ns is None or (self._k == 0 and not self._released):
             return
         if not (forced or self._have_inputs_for(self._pending_ns)):
             return
@@ -277,7 +289,8 @@ class SimNode(Node):
     def _report(self, action) -> None:
         """The log lines of an AnswerWait action."""
         if action.log_first_wait:
-            self.get_logger().info("waiting for the first motor command at t = 0")
+            held = "" if self._released else f" and a message on {self.resolve_topic_name(topics.START)}"
+            self.get_logger().info(f"waiting for the first motor command{held} at t = 0")
         if action.give_up:
             self.get_logger().warning(
                 f"lockstep: no command for t={self.sim.time_s:.3f} s within "
@@ -296,7 +309,8 @@ class SimNode(Node):
             self._fail()
 
     def _run_realtime(self) -> None:
-        if self.settings.start_on_first_command and self._wait_for_first_command() is None:
+        held = self.settings.start_on_first_command or self.settings.start_held
+        if held and self._wait_for_first_command() is None:
             return
         period_ns = int(round(1e9 / self.settings.rate_hz))
         t0 = time.monotonic_ns()
@@ -362,8 +376,8 @@ class SimNode(Node):
     def _have_inputs_for(self, stamp_ns: int) -> bool:
         if not self._gate.has_answer(stamp_ns):
             return False
-        if self._k_is_zero_stamp(stamp_ns) and not self._zero_seen:
-            return False  # a recorder has not seen sample 0 yet
+        if self._k_is_zero_stamp(stamp_ns) and not (self._zero_seen and self._released):
+            return False  # a recorder has not seen sample 0 yet, or start_held: not released
         return not self.settings.lockstep_wait_for_wind or self._wind_stamp_ns == stamp_ns
 
     def _k_is_zero_stamp(self, stamp_ns: int) -> bool:

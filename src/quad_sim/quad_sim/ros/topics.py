@@ -89,6 +89,11 @@ RECORD_PROGRESS = "record_progress"
 RECORD_PROGRESS_EVERY = 50
 RECORD_AHEAD_SAMPLES = _STREAM_DEPTH // 2
 CLOCK = "/clock"                         # rosgraph_msgs/Clock; remapped per vehicle by the bringup
+# std_msgs/Empty, hover_bringup -> sim_node (PLAIN_QOS): a sim started with start_held
+# holds t = 0 until a message here; the bringup sends it to every vehicle's sim at once,
+# when every controller has answered its sim's first sample (the mission's graph is
+# matched), so a discovery storm at start costs waiting, not a failsafe.
+START = "start"
 
 TRIGGER_GUST = "trigger_gust"                  # hover_msgs/srv/TriggerGust
 TRIGGER_DEFAULT_GUST = "trigger_default_gust"  # std_srvs/srv/Trigger
