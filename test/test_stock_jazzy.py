@@ -14,7 +14,9 @@ not in the clone) and with only that environment:
 * the plain path: the system's ``colcon build --symlink-install``,
   ``source install/setup.bash``, every node (by a lockstep flight) and tool
   with the system's numpy, SciPy and matplotlib, and recording saying in one
-  line what is missing.
+  line what is missing;
+* both: tf2_msgs is the install's (emulated ros-jazzy-tf2-msgs), never built by
+  the workspace (its vendor/ copy is for the wheel set-up).
 
 ``rosdep install`` needs the network's rosdistro index, so it is not run here;
 test/test_package_xml.py checks the keys it would install.
@@ -168,6 +170,7 @@ def plain(machine, plain_build):
     clone, job = plain_build
     stdout, _ = job.wait(900)
     assert Path(stdout.splitlines()[0]).resolve().parent == machine.usr / "bin"  # the system's colcon
+    assert not (clone / "install" / "tf2_msgs").exists()  # vendor/ has COLCON_IGNORE
     return clone
 
 
@@ -191,6 +194,8 @@ def test_make_build_uses_the_stock_install_and_the_system_colcon(machine, made):
     assert f"stock ROS 2 Jazzy from {machine.prefix}" in log
     assert "building the workspace with colcon (the system colcon)" in log
     assert "3 packages finished" in log
+    # the install's tf2_msgs (rosdep's ros-jazzy-tf2-msgs), never the workspace's vendor/ copy
+    assert "Starting >>> tf2_msgs" not in log and not (clone / "install" / "tf2_msgs").exists()
     assert "pip check" not in log
     assert "include-system-site-packages = true" in (clone / ".venv" / "pyvenv.cfg").read_text()
     code = "import rclpy, numpy, colcon_core; print(rclpy.__file__, numpy.__version__, colcon_core.__file__)"
@@ -212,7 +217,7 @@ def test_pip_check_would_have_failed_on_this_system(machine, made):
 def test_workspace_interface_and_node_tests_pass_on_the_stock_install(machine, made):
     clone, _ = made
     selection = ["test/test_workspace.py", "test/test_interfaces_dds.py", "test/test_bootstrap.py",
-                 "test/test_package_xml.py",
+                 "test/test_package_xml.py", "test/test_tf2_msgs.py",
                  "src/quad_sim/test/test_sim_node_dds.py::test_pd_controller_over_dds_climbs_from_the_ground_to_2_m"]
     out = machine.sh(f"bash tools/with_env.sh python -m pytest -q -p no:randomly {' '.join(selection)}",
                      clone, 600, "tests in the stock clone")
