@@ -16,6 +16,8 @@ import signal
 import sys
 from typing import Optional
 
+from ros2_wheel import arguments
+
 GROUPS = {
     "interface": "Show information about ROS interfaces",
     "node": "Various node related sub-commands",
@@ -80,6 +82,17 @@ def not_here(verb: str) -> str:
             "ROS 2 Jazzy install (source /opt/ros/jazzy/setup.bash).")
 
 
+def _all_actions(parser: argparse.ArgumentParser) -> list[argparse.Action]:
+    """The actions of a parser and of every parser under it."""
+    out = []
+    for action in parser._actions:
+        out.append(action)
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                out += _all_actions(sub)
+    return out
+
+
 EXIT_INTERRUPTED = 128 + int(signal.SIGINT)
 
 
@@ -98,6 +111,13 @@ def _main(argv: Optional[list[str]]) -> int:
         return 2
     parser = build_parser(first)
     args = parser.parse_args(argv)
+    missing = arguments.without_value(_all_actions(parser), args)
+    if missing is not None:
+        parser.error(missing)
+    for _, broken in getattr(args, "rules", ()):   # values that make no sense together
+        problem = broken(args)
+        if problem is not None:
+            args.verb_parser.error(problem)
     if not args.use_python_default_buffering:
         sys.stdout.reconfigure(line_buffering=True)  # type: ignore[union-attr]
     if args.group is None:

@@ -21,6 +21,7 @@ from rclpy.qos import (QoSDurabilityPolicy, QoSHistoryPolicy, QoSLivelinessPolic
                        QoSPresetProfiles, QoSProfile, QoSReliabilityPolicy)
 
 from ros2_wheel.errors import CommandError  # noqa: F401  (re-exported)
+from ros2_wheel import arguments
 
 DISCOVERY_S = 0.5      # least time to listen to the graph before answering
 FIRST_S = 3.0          # how long an empty graph is waited for (others appear after 0 to 2 s)
@@ -165,12 +166,14 @@ def split_node_name(full_name: str) -> tuple[str, str]:
 
 # --- QoS options (--qos-profile, --qos-depth, --qos-history, --qos-reliability, ...)
 
+MAX_QOS_DEPTH = 10000  # --qos-depth: the queue DDS keeps for each reader or writer
+
 def add_qos_arguments(parser: argparse.ArgumentParser, verb: str, default_profile: str) -> None:
     parser.add_argument("--qos-profile", choices=QoSPresetProfiles.short_keys(),
                         default=default_profile,
                         help=f"Quality of service preset profile to {verb} with "
                              f"(default: {default_profile})")
-    parser.add_argument("--qos-depth", metavar="N", type=int,
+    parser.add_argument("--qos-depth", metavar="N", type=arguments.int_in(0, MAX_QOS_DEPTH),
                         help=f"Queue size setting to {verb} with "
                              "(overrides depth value of --qos-profile option)")
     parser.add_argument("--qos-history", choices=QoSHistoryPolicy.short_keys(),
@@ -210,7 +213,8 @@ def qos_from_args(args: argparse.Namespace) -> QoSProfile:
 
 
 def add_spin_time(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--spin-time", type=float, default=DISCOVERY_S,
+    parser.add_argument("--spin-time", type=arguments.number_in(0.0, 3600.0, low_open=True, unit="s"),
+                        default=DISCOVERY_S,
                         help="Spin time in seconds to wait for discovery "
                              f"(default: {DISCOVERY_S})")
     parser.add_argument("--no-daemon", action="store_true",

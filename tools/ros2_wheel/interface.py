@@ -10,6 +10,7 @@ from pathlib import Path
 from ros2_wheel.errors import CommandError
 from ros2_wheel.typenames import UnknownType, definition_file, interfaces, split_type
 from ros2_wheel.verbs import VERBS as ALL_VERBS
+from ros2_wheel import arguments
 
 VERBS = ALL_VERBS["interface"]
 PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
@@ -17,9 +18,14 @@ PRIMITIVES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "in
 _FIELD = re.compile(r"^\s*([A-Za-z][\w/]*)(\[[^\]]*\])?(<=\d+)?\s+([A-Za-z]\w*)(\s|$)")
 
 
+#: show/proto's type: any name, which the verb checks with the real one's words
+TYPE_NAME = arguments.text("an interface type, e.g. std_msgs/msg/String")
+
+
 def add_arguments(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("show", help=VERBS["show"], description=VERBS["show"])
-    p.add_argument("type", help="Show an interface definition (e.g. 'example_interfaces/msg/String')")
+    p.add_argument("type", type=TYPE_NAME,
+                   help="Show an interface definition (e.g. 'example_interfaces/msg/String')")
     p.add_argument("--all-comments", action="store_true",
                    help="Show all comments, including for nested interface definitions")
     p.add_argument("--no-comments", action="store_true", help="Show no comments or whitespace")
@@ -34,10 +40,12 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run_packages)
     p = sub.add_parser("package", help=VERBS["package"], description=VERBS["package"])
     _kind_filters(p, "Print out only the ", " types")
-    p.add_argument("package_name", help="Name of the ROS package (e.g. 'example_interfaces')")
+    p.add_argument("package_name", type=arguments.package,
+                   help="Name of the ROS package (e.g. 'example_interfaces')")
     p.set_defaults(run=run_package)
     p = sub.add_parser("proto", help=VERBS["proto"], description=VERBS["proto"])
-    p.add_argument("type", help="Show an interface definition (e.g. 'example_interfaces/msg/String')")
+    p.add_argument("type", type=TYPE_NAME,
+                   help="Show an interface definition (e.g. 'example_interfaces/msg/String')")
     p.add_argument("--no-quotes", action="store_true", help="if true output has no outer quotes.")
     p.set_defaults(run=run_proto)
 

@@ -9,6 +9,7 @@ from typing import Callable
 from ros2_wheel.graph import (CommandError, add_spin_time, command_node, discover, find_node,
                               node_full_names, split_node_name)
 from ros2_wheel.verbs import VERBS as ALL_VERBS
+from ros2_wheel import arguments
 
 VERBS = ALL_VERBS["node"]
 NODE_WAIT_S = 5.0
@@ -23,7 +24,7 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run_list)
 
     p = sub.add_parser("info", help=VERBS["info"], description=VERBS["info"])
-    p.add_argument("node_name", help="Node name to request information")
+    p.add_argument("node_name", type=arguments.ros_name("node"), help="Node name to request information")
     p.add_argument("--include-hidden", action="store_true",
                    help="Display hidden topics, services, and actions as well")
     add_spin_time(p)

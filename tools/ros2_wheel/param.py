@@ -17,6 +17,7 @@ from rclpy.parameter import (get_parameter_value, parameter_dict_from_yaml_file,
 from ros2_wheel.convert import dump_yaml
 from ros2_wheel.graph import CommandError, absolute, call_service, command_node, find_node
 from ros2_wheel.verbs import VERBS as ALL_VERBS
+from ros2_wheel import arguments
 
 VERBS = ALL_VERBS["param"]
 SERVICE_WAIT_S = 5.0
@@ -35,37 +36,42 @@ _LABELS = {
 }
 
 
+#: A parameter name (or prefix): words joined by . or /, e.g. mass_kg, gains.kp
+PARAMETER = arguments.text("a parameter name, e.g. mass_kg or gains.kp",
+                           r"[A-Za-z_][A-Za-z0-9_]*(?:[./][A-Za-z_][A-Za-z0-9_]*)*")
+
+
 def _node_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("node_name", help="Name of the ROS node")
+    p.add_argument("node_name", type=arguments.ros_name("node"), help="Name of the ROS node")
     p.add_argument("--include-hidden-nodes", action="store_true",
                    help="Consider hidden nodes as well")
-    p.add_argument("--timeout", metavar="N", type=int, default=1,
+    p.add_argument("--timeout", metavar="N", type=arguments.int_in(1, 3600), default=1,
                    help="Wait for N seconds until node becomes available (default 1 sec)")
 
 
 def add_arguments(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("list", help=VERBS["list"], description=VERBS["list"])
     _node_arguments(p)
-    p.add_argument("--param-prefixes", nargs="+", default=[],
+    p.add_argument("--param-prefixes", nargs="+", default=[], type=PARAMETER,
                    help="Only list parameters with the provided prefixes")
     p.set_defaults(run=run_list)
 
     p = sub.add_parser("get", help=VERBS["get"], description=VERBS["get"])
     _node_arguments(p)
-    p.add_argument("parameter_name", help="Name of the parameter")
+    p.add_argument("parameter_name", type=PARAMETER, help="Name of the parameter")
     p.add_argument("--hide-type", action="store_true",
                    help="Hide the type information")
     p.set_defaults(run=run_get)
 
     p = sub.add_parser("set", help=VERBS["set"], description=VERBS["set"])
     _node_arguments(p)
-    p.add_argument("parameter_name", help="Name of the parameter")
-    p.add_argument("value", help="Value of the parameter")
+    p.add_argument("parameter_name", type=PARAMETER, help="Name of the parameter")
+    p.add_argument("value", type=arguments.parameter_value, help="Value of the parameter")
     p.set_defaults(run=run_set)
 
     p = sub.add_parser("describe", help=VERBS["describe"], description=VERBS["describe"])
     _node_arguments(p)
-    p.add_argument("parameter_names", nargs="+", help="Names of the parameters")
+    p.add_argument("parameter_names", nargs="+", type=PARAMETER, help="Names of the parameters")
     p.set_defaults(run=run_describe)
 
     p = sub.add_parser("dump", help=VERBS["dump"], description=VERBS["dump"])
@@ -74,7 +80,7 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("load", help=VERBS["load"], description=VERBS["load"])
     _node_arguments(p)
-    p.add_argument("parameter_file", help="Parameter file")
+    p.add_argument("parameter_file", type=arguments.readable_file, help="Parameter file")
     p.add_argument("--no-use-wildcard", action="store_true",
                    help="Do not load parameters in the '/**' namespace into the node")
     p.set_defaults(run=run_load)

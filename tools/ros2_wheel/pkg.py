@@ -9,6 +9,7 @@ from pathlib import Path
 from ros2_wheel.errors import CommandError
 from ros2_wheel.typenames import packages
 from ros2_wheel.verbs import VERBS as ALL_VERBS
+from ros2_wheel import arguments
 
 VERBS = ALL_VERBS["pkg"]
 
@@ -17,11 +18,11 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("list", help=VERBS["list"], description=VERBS["list"])
     p.set_defaults(run=run_list)
     p = sub.add_parser("executables", help=VERBS["executables"], description=VERBS["executables"])
-    p.add_argument("package_name", nargs="?", help="The package name")
+    p.add_argument("package_name", nargs="?", type=arguments.package, help="The package name")
     p.add_argument("--full-path", action="store_true", help="Show the full path of each executable")
     p.set_defaults(run=run_executables)
     p = sub.add_parser("prefix", help=VERBS["prefix"], description=VERBS["prefix"])
-    p.add_argument("package_name", help="The package name")
+    p.add_argument("package_name", type=arguments.package, help="The package name")
     p.add_argument("--share", action="store_true",
                    help="Show share directory for the package")
     p.set_defaults(run=run_prefix)
@@ -63,11 +64,14 @@ def run_prefix(args: argparse.Namespace) -> int:
 
 
 def add_run_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--prefix", help="Prefix command, which should go before the executable. "
+    p.add_argument("--prefix", type=arguments.text("a command, e.g. 'gdb -ex run --args'"),
+                   help="Prefix command, which should go before the executable. "
                                     "Command must be wrapped in quotes if it contains spaces "
                                     "(e.g. --prefix 'gdb -ex run --args').")
-    p.add_argument("package_name", help="Name of the ROS package")
-    p.add_argument("executable_name", help="Name of the executable")
+    p.add_argument("package_name", type=arguments.package, help="Name of the ROS package")
+    p.add_argument("executable_name",
+                   type=arguments.text("an executable's name, e.g. sim_node", r"[^/\s]+"),
+                   help="Name of the executable")
     p.add_argument("argv", nargs=argparse.REMAINDER,
                    help="Pass arbitrary arguments to the executable")
     p.set_defaults(run=run_run)

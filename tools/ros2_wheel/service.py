@@ -13,6 +13,7 @@ from ros2_wheel import convert
 from ros2_wheel.graph import CommandError, add_spin_time, call_service, command_node, discover
 from ros2_wheel.typenames import UnknownType, service_class
 from ros2_wheel.verbs import VERBS as ALL_VERBS
+from ros2_wheel import arguments
 
 VERBS = ALL_VERBS["service"]
 SERVICE_WAIT_S = 5.0
@@ -30,18 +31,21 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run_list)
 
     p = sub.add_parser("type", help=VERBS["type"], description=VERBS["type"])
-    p.add_argument("service_name", help="Name of the ROS service to get type (e.g. '/add_two_ints')")
+    p.add_argument("service_name", type=arguments.ros_name("service"),
+                   help="Name of the ROS service to get type (e.g. '/add_two_ints')")
     add_spin_time(p)
     p.set_defaults(run=run_type)
 
     p = sub.add_parser("call", help=VERBS["call"], description=VERBS["call"])
-    p.add_argument("service_name", help="Name of the ROS service to call to (e.g. '/add_two_ints')")
-    p.add_argument("service_type", help="Type of the ROS service (e.g. 'std_srvs/srv/Empty')")
-    p.add_argument("values", nargs="?", default="{}",
+    p.add_argument("service_name", type=arguments.ros_name("service"),
+                   help="Name of the ROS service to call to (e.g. '/add_two_ints')")
+    p.add_argument("service_type", type=arguments.interface_type,
+                   help="Type of the ROS service (e.g. 'std_srvs/srv/Empty')")
+    p.add_argument("values", nargs="?", default="{}", type=arguments.yaml_text,
                    help="Values to fill the service request with in YAML format "
                         "(e.g. '{a: 1, b: 2}'), otherwise the service request will be "
                         "published with default values")
-    p.add_argument("-r", "--rate", metavar="N", type=float,
+    p.add_argument("-r", "--rate", metavar="N", type=arguments.number_in(0.001, 1e6, unit="Hz"),
                    help="Repeat the call at a specific rate in Hz")
     p.set_defaults(run=run_call)
 
@@ -100,8 +104,6 @@ def run_call(args: argparse.Namespace) -> int:
         srv_type = service_class(args.service_type)
     except UnknownType:
         raise CommandError("The passed service type is invalid") from None
-    if args.rate is not None and args.rate <= 0:
-        raise CommandError("rate must be greater than zero")
     request = build_request(srv_type, args.values)
     with command_node("service_call") as node:
         client = node.create_client(srv_type, args.service_name)

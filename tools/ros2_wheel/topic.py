@@ -14,6 +14,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSDurabilityPolicy, QoSPresetProfiles, QoSProfile, QoSReliabilityPolicy
 
 from ros2_wheel import convert
+from ros2_wheel import arguments
 from ros2_wheel.graph import (CommandError, add_qos_arguments, add_spin_time, command_node,
                               discover, executor_of, qos_from_args, qos_overridden, wait_for)
 from ros2_wheel.typenames import UnknownType, message_class
@@ -22,6 +23,10 @@ from ros2_wheel.verbs import VERBS as ALL_VERBS
 VERBS = ALL_VERBS["topic"]
 PUB_QUIET_WAIT_S = 2.0  # pub waits this long for its readers before it says so
 TOPIC_WAIT_S = 5.0  # how long echo/info/type wait for a topic not yet discovered
+MAX_WAIT_S = 86400.0  # --timeout, --max-wait-time-secs, --keep-alive: a day at most [s]
+MAX_WINDOW = 10_000_000  # hz --window: the gaps it keeps [messages]
+#: -r/--rate [Hz]: a period from 1000 s to 1 us
+RATE = arguments.number_in(0.001, 1e6, unit="Hz")
 
 
 def _listing_arguments(p: argparse.ArgumentParser) -> None:
@@ -41,18 +46,20 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run_list)
 
     p = sub.add_parser("find", help=VERBS["find"], description=VERBS["find"])
-    p.add_argument("topic_type",
+    p.add_argument("topic_type", type=arguments.interface_type,
                    help="Name of the ROS topic type to filter for (e.g. 'std_msg/msg/String')")
     _listing_arguments(p)
     p.set_defaults(run=run_find)
 
     p = sub.add_parser("type", help=VERBS["type"], description=VERBS["type"])
-    p.add_argument("topic_name", help="Name of the ROS topic to get type (e.g. '/chatter')")
+    p.add_argument("topic_name", type=arguments.ros_name("topic"),
+                   help="Name of the ROS topic to get type (e.g. '/chatter')")
     add_spin_time(p)
     p.set_defaults(run=run_type)
 
     p = sub.add_parser("info", help=VERBS["info"], description=VERBS["info"])
-    p.add_argument("topic_name", help="Name of the ROS topic to get info (e.g. '/chatter')")
+    p.add_argument("topic_name", type=arguments.ros_name("topic"),
+                   help="Name of the ROS topic to get info (e.g. '/chatter')")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="Prints detailed information like the node name, node namespace, "
                         "topic type, GUID and QoS Profile of the publishers and subscribers "
@@ -61,11 +68,14 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run_info)
 
     p = sub.add_parser("echo", help=VERBS["echo"], description=VERBS["echo"])
-    p.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
-    p.add_argument("message_type", nargs="?",
+    p.add_argument("topic_name", type=arguments.ros_name("topic"),
+                   help="Name of the ROS topic to listen to (e.g. '/chatter')")
+    p.add_argument("message_type", nargs="?", type=arguments.interface_type,
                    help="Type of the ROS message (e.g. 'std_msgs/msg/String')")
     add_qos_arguments(p, "subscribe", "sensor_data")
-    p.add_argument("--field", type=str, default=None,
+    p.add_argument("--field", default=None,
+                   type=arguments.text("field names joined by ., e.g. pose.position",
+                                       r"[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*"),
                    help="Echo a selected field of a message. Use '.' to select sub-fields. "
                         "For example, to echo the position field of a nav_msgs/msg/Odometry "
                         "message: 'ros2 topic echo /odom --field pose.pose.position'")
@@ -73,7 +83,7 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
                    help="Output all elements for arrays, bytes, and string with a length > "
                         "'--truncate-length', by default they are truncated after "
                         "'--truncate-length' elements with '...'")
-    p.add_argument("--truncate-length", "-l", type=int, default=128,
+    p.add_argument("--truncate-length", "-l", type=arguments.int_in(0), default=128,
                    help="The length to truncate arrays, bytes, and string to (default: 128)")
     p.add_argument("--no-arr", action="store_true", help="Don't print array fields of messages")
     p.add_argument("--no-str", action="store_true", help="Don't print string fields of messages")
@@ -83,40 +93,47 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
                    help="Don't report when a message is lost")
     p.add_argument("--once", action="store_true",
                    help="Print the first message received and then exit.")
-    p.add_argument("--timeout", metavar="N", type=float, default=None,
+    p.add_argument("--timeout", metavar="N", default=None,
+                   type=arguments.number_in(0.0, MAX_WAIT_S, low_open=True, unit="s"),
                    help="Set a timeout in seconds for waiting")
     add_spin_time(p)
     p.set_defaults(run=run_echo)
 
     p = sub.add_parser("pub", help=VERBS["pub"], description=VERBS["pub"])
-    p.add_argument("topic_name", help="Name of the ROS topic to publish to (e.g. '/chatter')")
-    p.add_argument("message_type", help="Type of the ROS message (e.g. 'std_msgs/String')")
-    p.add_argument("values", nargs="?", default="{}",
+    p.add_argument("topic_name", type=arguments.ros_name("topic"),
+                   help="Name of the ROS topic to publish to (e.g. '/chatter')")
+    p.add_argument("message_type", type=arguments.interface_type,
+                   help="Type of the ROS message (e.g. 'std_msgs/String')")
+    p.add_argument("values", nargs="?", default="{}", type=arguments.yaml_text,
                    help="Values to fill the message with in YAML format (e.g. 'data: Hello "
                         "World'), otherwise the message will be published with default values")
-    p.add_argument("-r", "--rate", metavar="N", type=float, default=1.0,
+    p.add_argument("-r", "--rate", metavar="N", type=RATE, default=1.0,
                    help="Publishing rate in Hz (default: 1)")
-    p.add_argument("-p", "--print", metavar="N", type=int, default=1,
+    p.add_argument("-p", "--print", metavar="N", type=arguments.int_in(1), default=1,
                    help="Only print every N-th published message (default: 1)")
     group = p.add_mutually_exclusive_group()
     group.add_argument("-1", "--once", action="store_true", help="Publish one message and exit")
-    group.add_argument("-t", "--times", type=int, default=0,
+    group.add_argument("-t", "--times", type=arguments.int_in(0), default=0,
                        help="Publish this number of times and then exit")
-    p.add_argument("-w", "--wait-matching-subscriptions", type=int, default=None,
+    p.add_argument("-w", "--wait-matching-subscriptions", type=arguments.int_in(0), default=None,
                    help="Wait until finding the specified number of matching subscriptions. "
                         'Defaults to 1 when using "-1"/"--once"/"--times", otherwise 0.')
-    p.add_argument("--max-wait-time-secs", type=float, default=None,
+    p.add_argument("--max-wait-time-secs", default=None,
+                   type=arguments.number_in(0.0, MAX_WAIT_S, low_open=True, unit="s"),
                    help="The maximum wait time in seconds for the matching subscriptions "
                         "(default: wait endlessly)")
-    p.add_argument("--keep-alive", metavar="N", type=float, default=0.1,
+    p.add_argument("--keep-alive", metavar="N", default=0.1,
+                   type=arguments.number_in(0.0, MAX_WAIT_S, unit="s"),
                    help="Keep publishing node alive for N seconds after the last msg "
                         "(default: 0.1)")
     add_qos_arguments(p, "publish", "default")
-    p.set_defaults(run=run_pub)
+    p.set_defaults(run=run_pub, rules=PUB_RULES, verb_parser=p)
 
     p = sub.add_parser("hz", help=VERBS["hz"], description=VERBS["hz"])
-    p.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
-    p.add_argument("--window", "-w", dest="window_size", type=int, default=10000,
+    p.add_argument("topic_name", type=arguments.ros_name("topic"),
+                   help="Name of the ROS topic to listen to (e.g. '/chatter')")
+    p.add_argument("--window", "-w", dest="window_size", type=arguments.int_in(1, MAX_WINDOW),
+                   default=10000,
                    help="window size, in # of messages, for calculating rate (default: 10000)")
     p.set_defaults(run=run_hz)
 
@@ -321,18 +338,31 @@ def _wait_for_readers(pub: Any, wanted: int, max_wait_s: Optional[float]) -> Non
         time.sleep(0.02)
 
 
+def _readers_to_wait_for(args: argparse.Namespace) -> int:
+    """-w, else 1 with --once or --times, else 0."""
+    if args.wait_matching_subscriptions is not None:
+        return int(args.wait_matching_subscriptions)
+    return int(args.once or args.times != 0)
+
+
+def _max_wait_without_wait(args: argparse.Namespace) -> Optional[str]:
+    if args.max_wait_time_secs is not None and _readers_to_wait_for(args) == 0:
+        return ("--max-wait-time-secs option is only effective with "
+                "--wait-matching-subscriptions, --once or --times")
+    return None
+
+
+#: ``topic pub``'s values that make no sense together, refused like a bad value
+#: (ros2_wheel.cli; docs/arguments.md): (what the docs say, the check).
+PUB_RULES = (("--max-wait-time-secs needs readers to wait for: -w N > 0, --once or --times",
+              _max_wait_without_wait),)
+
+
 def run_pub(args: argparse.Namespace) -> int:
     """Checks everything before it publishes: bad input changes nothing."""
     msg_type, msg, stampers = pub_message(args.message_type, args.values)
-    if args.rate <= 0:
-        raise CommandError("rate must be greater than zero")
     times = 1 if args.once else args.times
-    wait_subs = args.wait_matching_subscriptions
-    if wait_subs is None:
-        wait_subs = int(times != 0)
-    if wait_subs == 0 and args.max_wait_time_secs is not None:
-        raise CommandError("--max-wait-time-secs option is only effective with "
-                           "--wait-matching-subscriptions, --once or --times")
+    wait_subs = _readers_to_wait_for(args)
     qos = qos_from_args(args)
     with command_node("topic_pub") as node:
         pub = node.create_publisher(msg_type, args.topic_name, qos)
@@ -391,8 +421,6 @@ class RateMeter:
 
 
 def run_hz(args: argparse.Namespace) -> int:
-    if args.window_size <= 0:
-        raise CommandError("--window must be a positive integer")
     meter = RateMeter(args.window_size)
     with command_node("topic_hz") as node:
         if _await_topic(node, args.topic_name) is None:

@@ -109,7 +109,7 @@ def test_altitude_sweep_refuses_a_cut_before_its_drawn_gusts(flown, capsys):
 
 def test_altitude_sweep_flies_the_cut_scenario(flown, capsys):
     assert tune.main(["--robustness", "--draws", "1", "--duration", "18.5", "--workers", "1",
-                      "--tuned", "/nonexistent.yaml"]) == 0
+                      "--tuned", str(CONFIG / "fuzzy_pd_tuned.yaml")]) == 0
     assert flown and {f for f in flown} == {("hover_8m_gust", 18.5)}
     assert "hover_8m_gust cut to 18.5 s" in capsys.readouterr().out
 
@@ -126,4 +126,5 @@ def test_duration_must_be_positive(bad, capsys):
     with pytest.raises(SystemExit) as exc:
         tune.parse_args(["--duration", bad])
     assert exc.value.code == 2
-    assert f"--duration {float(bad)}: must be a positive number of seconds" in capsys.readouterr().err
+    assert (f"argument --duration: invalid value: '{bad}' (a number in (0, 86400] s)"
+            in capsys.readouterr().err)

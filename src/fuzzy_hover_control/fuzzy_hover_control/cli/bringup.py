@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 import os
 import shutil
 import subprocess
@@ -34,7 +33,7 @@ from typing import Any, Optional
 
 from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
 from fuzzy_hover_control.flight.position import POSITION_CONTROLLER_KINDS
-from fuzzy_hover_control.mission import position_mission
+from fuzzy_hover_control.mission import arguments, position_mission
 from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
 from fuzzy_hover_control.mission.params_file import dump as params_file_text
 from fuzzy_hover_control.mission.params_file import find_config_dir
@@ -66,6 +65,8 @@ _CHECK_PERIOD_S = 0.05  # children, progress and the end are checked this often 
 # path. Lockstep step_1m A/B on 2 cores: sim loop median 3.34x -> 4.06x (bench/README.md).
 _MONITOR_BATCH_S = 0.005
 _STALL_TIMEOUT_S = 10.0  # wall time without sim progress before giving up [s]
+MAX_VEHICLES = 32  # --vehicles: each one three nodes on this machine
+MAX_DURATION_S = 86400.0  # --duration: a day of sim time at most [s]
 
 
 def find_executable(name: str) -> Optional[str]:
@@ -84,43 +85,61 @@ def find_executable(name: str) -> Optional[str]:
     return shutil.which(name)
 
 
+#: Values that make no sense together, refused like a bad value (docs/arguments.md).
+RULES = (
+    arguments.Together("--namespace and --vehicles N > 1 exclude each other (the vehicles "
+                       "fly in quad1..quadN)",
+                       lambda a, argv: "--namespace and --vehicles N > 1 exclude each other"
+                       if a.namespace and a.vehicles > 1 else None),
+    arguments.Together("--headless flies one vehicle in this process: not with --vehicles N > 1 "
+                       "or --namespace",
+                       lambda a, argv: f"--headless flies one vehicle in this process: not with "
+                       f"{'--vehicles N > 1' if a.vehicles > 1 else '--namespace'}"
+                       if a.headless and (a.vehicles > 1 or a.namespace) else None),
+)
+
+
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="hover_bringup", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__.split("Examples::")[1])
     ap.add_argument("--scenario", default="hover_8m_gust",
+                    type=arguments.text("a name in config/scenarios/ or a path to a scenario YAML"),
                     help="name in config/scenarios/ or a path (default: %(default)s)")
     ap.add_argument("--controller", default="fuzzy_pd",
                     choices=(*CONTROLLER_KINDS, *POSITION_CONTROLLER_KINDS, "all"),
                     help="controller to fly; 'all' flies each in turn (on a position scenario: "
                          "fuzzy_position, cascade_pid and the altitude-only fuzzy_pd; default: "
                          "%(default)s)")
-    ap.add_argument("--duration", type=float, help="override the scenario's duration [s]")
+    ap.add_argument("--duration", type=arguments.number_in(0.0, MAX_DURATION_S, low_open=True,
+                                                          unit="s"),
+                    help="override the scenario's duration [s]")
     ap.add_argument("--lockstep", action="store_true",
                     help="the sim is the clock and waits for every command: repeatable, as fast as "
                          "the loop runs")
-    ap.add_argument("--namespace", default="", help="namespace of the vehicle (e.g. quad1)")
-    ap.add_argument("--vehicles", type=int, default=1,
+    ap.add_argument("--namespace", default="", type=arguments.ros_namespace,
+                    help="namespace of the vehicle (e.g. quad1)")
+    ap.add_argument("--vehicles", type=arguments.int_in(1, MAX_VEHICLES), default=1,
                     help="fly N vehicles, each in its own namespace quad1..quadN")
     ap.add_argument("--record", nargs="?", const="", metavar="MCAP",
+                    type=arguments.or_default(arguments.writable_file,
+                                              "`<out>/run-<controller>.mcap`"),
                     help="record every topic to an MCAP file (default: <out>/run-<controller>.mcap; "
                          "with --controller all, one file per controller)")
     ap.add_argument("--plot", action="store_true", help="write the Figure 8 style PNG")
     ap.add_argument("--headless", action="store_true", help="fly on the cores in this process, no DDS")
-    ap.add_argument("--params-file", type=Path, help="parameter YAML (default: config/hover.yaml)")
-    ap.add_argument("--controller-params", type=Path, action="append", default=[], metavar="YAML",
+    ap.add_argument("--params-file", type=arguments.readable_file,
+                    help="parameter YAML (default: config/hover.yaml)")
+    ap.add_argument("--controller-params", type=arguments.readable_file, action="append",
+                    default=[], metavar="YAML",
                     help="a second params file for controller_node only, e.g. "
                          "config/fuzzy_pd_tuned.yaml (repeatable; the scenario still picks "
                          "the controller and the setpoint)")
-    ap.add_argument("--out", type=Path, help="output folder (default: runs/<scenario>-<time>)")
+    ap.add_argument("--out", type=arguments.writable_dir,
+                    help="output folder (default: runs/<scenario>-<time>)")
     ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
     args = ap.parse_args(argv)
-    if args.vehicles < 1 or args.vehicles > 32:
-        ap.error(f"--vehicles {args.vehicles}: allowed 1..32")
-    if args.namespace and args.vehicles > 1:
-        ap.error("--namespace and --vehicles N > 1 exclude each other")
-    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
-        ap.error(f"--duration {args.duration}: must be a positive number of seconds")
+    arguments.check_together(ap, args, sys.argv[1:] if argv is None else argv, RULES)
     return args
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Optional
 
 from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.mission import arguments
 from fuzzy_hover_control.mission.headless import evaluate, fly
 from fuzzy_hover_control.mission.params_file import controller_gains, find_config_dir, vehicle_params
 from fuzzy_hover_control.mission.plots import plot_linear_analysis, plot_mission
@@ -87,8 +88,10 @@ def replace_block(readme: Path, markers: tuple[str, str], block: str) -> None:
 
 def main(argv: Optional[list[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hover_results", description=__doc__.splitlines()[0])
-    ap.add_argument("--root", type=Path, default=Path.cwd(), help="repository root (default: .)")
+    ap.add_argument("--root", type=arguments.writable_dir, default=Path.cwd(),
+                    help="repository root (default: .)")
     args = ap.parse_args(argv)
+    arguments.check_together(ap, args, argv or [], ())
     readme = args.root / "README.md"
     block = generate(args.root, args.root / "docs")
     (args.root / "docs" / "results.md").write_text(block + "\n")

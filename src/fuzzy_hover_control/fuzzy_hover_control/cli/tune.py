@@ -41,7 +41,6 @@ Examples::
 from __future__ import annotations
 
 import argparse
-import math
 import shlex
 import signal
 import sys
@@ -49,7 +48,10 @@ import time
 from pathlib import Path
 from typing import Optional
 
-from fuzzy_hover_control.mission import parallel, tuning
+import yaml
+
+from fuzzy_hover_control.mission import arguments, parallel, tuning
+from fuzzy_hover_control.mission.arguments import int_in as _int_in
 from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.mission.headless import fly
 from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
@@ -59,41 +61,54 @@ from fuzzy_hover_control.mission.tuning import scenario_cost
 EXIT_INTERRUPTED = 130
 
 
+def one_line(exc: BaseException) -> str:
+    """An exception's text on one line (a YAML error's spans several)."""
+    return " ".join(str(exc).split())
+
+
 def say(msg: str) -> None:
     print(f"[hover_tune] {msg}", flush=True)
 
 
-def _int_in(low: int, high: Optional[int] = None):
-    """An argparse type: an integer in [low, high], else argparse's one-line error
-    (``argument --draws: invalid value: '0' (an integer >= 1)``, exit 2)."""
-    allowed = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"invalid value: {text!r} ({allowed})") from None
-        if value < low or (high is not None and value > high):
-            raise argparse.ArgumentTypeError(f"invalid value: {text!r} ({allowed})")
-        return value
-    return parse
-
-
 #: The options only position tuning reads (--controller fuzzy_position|cascade_pid).
 POSITION_ONLY = ("--budget", "--population", "--guard")
+SCENARIO = arguments.text("a name in config/scenarios/ or a path to a scenario YAML")
+
+
+def _position_only(args: argparse.Namespace, argv) -> Optional[str]:
+    if args.controller == "fuzzy_pd" or (args.controller == "position" and not args.robustness):
+        extra = [o for o in POSITION_ONLY if arguments.given(argv, o)]
+        if extra:
+            return (f"{extra[0]} is position tuning's (--controller fuzzy_position or "
+                    "cascade_pid); altitude tuning's size is --popsize and --generations")
+    return None
+
+
+#: Values that make no sense together, refused like a bad value (docs/arguments.md).
+RULES = (
+    arguments.Together(f"{', '.join(POSITION_ONLY)}: position tuning only (--controller "
+                       "fuzzy_position or cascade_pid)", _position_only),
+    arguments.Together("--workers and --scheduler exclude each other",
+                       lambda a, argv: "--workers and --scheduler exclude each other (the "
+                       "scheduler's workers fly)"
+                       if a.workers is not None and a.scheduler is not None else None),
+    arguments.Together("--polish needs --start-from",
+                       lambda a, argv: "--polish needs --start-from"
+                       if a.polish and a.start_from is None else None),
+)
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="hover_tune", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__.split("Examples::")[1])
-    ap.add_argument("--scenario", action="append",
+    ap.add_argument("--scenario", action="append", type=SCENARIO,
                     help="scenario to tune on (repeat to sum costs; default: hover_8m_gust "
                          "and step_1m)")
-    ap.add_argument("--out", type=Path,
+    ap.add_argument("--out", type=arguments.writable_file,
                     help="parameter YAML to write (default: config/<controller>_tuned.yaml, "
                          "config/fuzzy_pd_tuned.yaml for the altitude sets)")
-    ap.add_argument("--checkpoint", type=Path,
+    ap.add_argument("--checkpoint", type=arguments.writable_file,
                     help="JSON checkpoint (default: <out>.checkpoint.json)")
     ap.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     ap.add_argument("--seed", type=_int_in(0, 2 ** 32 - 1), default=1,
@@ -105,32 +120,36 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--robust-draws", type=_int_in(0), default=0,
                     help="add the robustness term: fly this many fixed Monte-Carlo draws of "
                          "the gust scenario per candidate (default: %(default)s = off)")
-    ap.add_argument("--start-from", type=Path,
+    ap.add_argument("--start-from", type=arguments.readable_file,
                     help="put this tuned YAML's sets into the initial population (its "
                          "structure -- observer, feed-forward, rate filter -- is the base)")
     st = ap.add_argument_group("structure every candidate flies with (beyond the paper; "
                                "default: --start-from's, else the paper's)")
-    st.add_argument("--observer-bandwidth", type=float, metavar="RAD_S",
+    st.add_argument("--observer-bandwidth", type=arguments.number_in(0.0, 1000.0, unit="rad/s"),
+                    metavar="RAD_S",
                     help="observer_bandwidth_rad_s (0 = the paper's differentiated rate)")
     st.add_argument("--disturbance-feedforward", choices=("true", "false"),
                     help="disturbance_feedforward (needs an observer)")
     st.add_argument("--authority-scheduling", choices=("true", "false"),
                     help="authority_scheduling (needs an observer)")
-    ap.add_argument("--duration", type=float, metavar="S",
+    ap.add_argument("--duration", type=arguments.number_in(0.0, 86400.0, low_open=True, unit="s"),
+                    metavar="S",
                     help="cut every scenario the run flies (tuned, guards, the sweep's, "
                          "the robustness term's) to S seconds, for tests; an event at or after "
                          "S is not flown (said once per scenario); refused where the cut "
                          "removes what the run measures: a guard's position step, the sweep's "
                          "or --robust-draws' drawn gusts (docs/tuning.md, \"--duration\")")
-    ap.add_argument("--params-file", type=Path, help="vehicle YAML (default: config/hover.yaml)")
+    ap.add_argument("--params-file", type=arguments.readable_file,
+                    help="vehicle YAML (default: config/hover.yaml)")
     pol = ap.add_argument_group("local refinement (--polish)")
     pol.add_argument("--polish", action="store_true",
                      help="refine --start-from locally (compass search, worst-scenario cost)")
     pol.add_argument("--polish-iterations", type=_int_in(0), default=tuning.PolishSettings.iterations,
                      help="batches at most (default: %(default)s)")
-    pol.add_argument("--polish-step", type=float, default=tuning.PolishSettings.step,
+    pol.add_argument("--polish-step", type=arguments.number_in(0.0, 1.0, low_open=True),
+                     default=tuning.PolishSettings.step,
                      help="initial step as a fraction of each bound (default: %(default)s)")
-    pol.add_argument("--polish-overshoot", type=float,
+    pol.add_argument("--polish-overshoot", type=arguments.number_in(0.0, 100.0, unit="%"),
                      default=tuning.PolishWeights.overshoot_pct,
                      help="overshoot limit of the polish cost [%%] (default: %(default)s)")
     pol.add_argument("--polish-robust-draws", type=_int_in(0), default=0,
@@ -139,13 +158,14 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     rob = ap.add_argument_group("robustness (Monte-Carlo)")
     rob.add_argument("--robustness", action="store_true", help="run the Monte-Carlo sweep")
     rob.add_argument("--draws", type=_int_in(1), default=1000, help="draws (default: %(default)s)")
-    rob.add_argument("--tuned", type=Path, help="tuned YAML to sweep (default: --out)")
+    rob.add_argument("--tuned", type=arguments.readable_file, help="tuned YAML to sweep (default: --out)")
     rob.add_argument("--markdown", action="store_true", help="print Markdown tables")
     par = ap.add_argument_group("where the batches fly")
     par.add_argument("--workers", type=_int_in(1), metavar="N",
                      help="local Dask worker processes (default: the machine's cores, "
                           f"{parallel.default_workers()} here; 1 = this process, no Dask)")
     par.add_argument("--scheduler", metavar="ADDRESS",
+                     type=arguments.text("a scheduler address, e.g. tcp://host:8786"),
                      help="an existing dask.distributed scheduler, e.g. tcp://host:8786 "
                           "(instead of local workers)")
     pos = ap.add_argument_group("position mode (issue 18)")
@@ -156,7 +176,7 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     pos.add_argument("--budget", type=_int_in(1), default=48,
                      help="position tuning: evaluations in all, the same for every controller "
                           "(default: %(default)s)")
-    pos.add_argument("--guard", action="append", metavar="SCENARIO",
+    pos.add_argument("--guard", action="append", metavar="SCENARIO", type=SCENARIO,
                      help="position tuning: also fly every candidate on this scenario, counting "
                           "only its crash, tilt and settling penalties (repeatable; default: "
                           "position_step_x; 'none': no guard)")
@@ -166,23 +186,10 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
                     help="fly default, tuned (--tuned/--out) and baselines on each scenario; "
                          "print the table and write docs/tuning_<scenario>.png")
     args = ap.parse_args(argv)
-    given = sys.argv[1:] if argv is None else argv
-    if args.controller == "fuzzy_pd" or (args.controller == "position" and not args.robustness):
-        extra = [o for o in POSITION_ONLY if any(a == o or a.startswith(o + "=") for a in given)]
-        if extra:
-            ap.error(f"{extra[0]} is position tuning's (--controller fuzzy_position or "
-                     "cascade_pid); altitude tuning's size is --popsize and --generations")
+    arguments.check_together(ap, args, sys.argv[1:] if argv is None else argv, RULES)
     if args.out is None:
         kind = "fuzzy_pd" if args.controller in ("fuzzy_pd", "position") else args.controller
         args.out = Path(f"config/{kind}_tuned.yaml")
-    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
-        ap.error(f"--duration {args.duration}: must be a positive number of seconds")
-    if args.workers is not None and args.scheduler is not None:
-        ap.error("--workers and --scheduler exclude each other (the scheduler's workers fly)")
-    if args.polish and args.start_from is None:
-        ap.error("--polish needs --start-from")
-    if not (math.isfinite(args.polish_step) and args.polish_step > 0):
-        ap.error(f"--polish-step {args.polish_step}: must be a positive number")
     return args
 
 
@@ -324,13 +331,13 @@ def main(argv: Optional[list[str]] = None) -> int:
     signal.signal(signal.SIGINT, _interrupt)
     signal.signal(signal.SIGTERM, _interrupt)
     config = find_config_dir()
-    quad = vehicle_params(args.params_file or config / "hover.yaml")
     names = args.scenario or (["hover_8m_gust", "step_1m"] if args.controller == "fuzzy_pd"
                               else ["position_hold_wind"])
     try:
+        quad = vehicle_params(args.params_file or config / "hover.yaml")
         scenarios = [load_scenario(n, config / "scenarios") for n in names]
-    except (OSError, ValueError) as exc:
-        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        print(f"[hover_tune] error: {one_line(exc)}", file=sys.stderr)
         return 2
     if args.duration is not None:
         try:
@@ -348,8 +355,8 @@ def main(argv: Optional[list[str]] = None) -> int:
     if not args.robustness:
         try:
             base = base_structure(args)
-        except (OSError, ValueError) as exc:
-            print(f"[hover_tune] error: {exc}", file=sys.stderr)
+        except (OSError, ValueError, yaml.YAMLError) as exc:
+            print(f"[hover_tune] error: {one_line(exc)}", file=sys.stderr)
             return 2
     try:
         executor = open_executor(args)
@@ -475,8 +482,8 @@ def run_position(args, config, quad, argv) -> int:
         return 2
     try:
         guards = position_tuning.guards_of(args, config)
-    except (OSError, ValueError) as exc:
-        print(f"[hover_tune] error: {exc}", file=sys.stderr)
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        print(f"[hover_tune] error: {one_line(exc)}", file=sys.stderr)
         return 2
     try:
         executor = open_executor(args)

@@ -10,6 +10,7 @@ the way rosbag2 does: the ``.msg`` file followed by each nested type.
 
 from __future__ import annotations
 
+import argparse
 import functools
 import importlib.util
 import re
@@ -28,9 +29,12 @@ from std_msgs.msg import Float64, String, UInt64
 from tf2_msgs.msg import TFMessage
 
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
+from fuzzy_hover_control.mission import arguments
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
 from quad_sim.ros.inputs import subscribe_input
+
+MAX_UNTIL_S = 86400.0  # --until-s: a day of sim time at most [s]
 
 # (topic, type, QoS) recorded for every vehicle namespace.
 VEHICLE_TOPICS = (
@@ -358,29 +362,52 @@ def read_messages(path: Path, topic_names=None):
             return  # the end of a recording cut short: everything before it was read
 
 
+#: Values that make no sense together, refused like a bad value (docs/arguments.md).
+RULES = (
+    arguments.Together("--until-wind needs --until-s > 0",
+                       lambda a, argv: "--until-wind needs --until-s > 0 (the time to wait to)"
+                       if a.until_wind and a.until_s <= 0 else None),
+    arguments.Together("--namespaces: each vehicle once",
+                       lambda a, argv: f"--namespaces: {dup!r} given twice"
+                       if (dup := next((n for i, n in enumerate(a.namespaces)
+                                        if n in a.namespaces[:i]), None)) is not None else None),
+)
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """hover_record's options (the part of the command line before ``--ros-args``)."""
+    ap = argparse.ArgumentParser(prog="hover_record", description=main.__doc__)
+    ap.add_argument("mcap", type=arguments.writable_file, help="output file (.mcap)")
+    ap.add_argument("--namespaces", nargs="+", default=[""], type=arguments.ros_namespace,
+                    help="vehicle namespaces ('' for none; default: none)")
+    ap.add_argument("--clock", action="store_true", help="record /clock too")
+    ap.add_argument("--until-s", type=arguments.number_in(0.0, MAX_UNTIL_S, unit="s"), default=0.0,
+                    help="exit by itself once altitude, pose, motor_speeds and controller_state "
+                         "have samples stamped this late (sim time) [s]; 0: record until Ctrl-C")
+    ap.add_argument("--until-wind", action="store_true",
+                    help="with --until-s: wait for wind stamped that late too (lockstep, the "
+                         "disturbance node answering every /clock tick)")
+    args = ap.parse_args(argv)
+    arguments.check_together(ap, args, argv, RULES)
+    return args
+
+
+def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(hover_record's options, ``--ros-args ...``) of a command line."""
+    if "--ros-args" in argv:
+        i = argv.index("--ros-args")
+        return argv[:i], argv[i:]
+    return argv, []
+
+
 def main(args=None) -> None:
     """hover_record: record the vehicles' topics to MCAP until Ctrl-C."""
-    import argparse
     import sys
 
     from quad_sim.ros.runner import run_node
 
-    ap = argparse.ArgumentParser(prog="hover_record", description=main.__doc__)
-    ap.add_argument("mcap", type=Path, help="output file (.mcap)")
-    ap.add_argument("--namespaces", nargs="*", default=[""], help="vehicle namespaces (default: none)")
-    ap.add_argument("--clock", action="store_true", help="record /clock too")
-    ap.add_argument("--until-s", type=float, default=0.0,
-                    help="exit by itself once altitude, pose, motor_speeds and controller_state "
-                         "have samples stamped this late (sim time) [s]")
-    ap.add_argument("--until-wind", action="store_true",
-                    help="with --until-s: wait for wind stamped that late too (lockstep, the "
-                         "disturbance node answering every /clock tick)")
-    argv = sys.argv[1:] if args is None else args
-    ros_args: list[str] = []
-    if "--ros-args" in argv:
-        i = argv.index("--ros-args")
-        argv, ros_args = argv[:i], argv[i:]
-    opts = ap.parse_args(argv)
+    argv, ros_args = split_ros_args(list(sys.argv[1:] if args is None else args))
+    opts = parse_args(argv)
     problem = mcap_missing()
     if problem is not None:
         print(f"[hover_record] error: {problem}", file=sys.stderr, flush=True)
