@@ -41,11 +41,22 @@ def _step(results: dict, key: str, fn, *a, **kw) -> None:
     results.setdefault("section_wall_s", {})[key] = round(time.monotonic() - t0, 1)
 
 
+def _last_sections(results: dict, want: set, q: bool) -> None:
+    """The Dask sweep, and test/test_arguments.py's long run of generated command lines."""
+    if "parallel" in want:
+        import parallel
+        _step(results, "parallel", parallel.run, 200 if q else 1000)
+    if "arguments" in want:
+        import arguments
+        _step(results, "arguments", arguments.run, 200 if q else 2000)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
     ap.add_argument("--only", nargs="*",
-                    help="sections to run (floor nodes cli headless lockstep fuzzy scale growth parallel)")
+                    help="sections to run (floor nodes cli headless lockstep fuzzy scale growth parallel "
+                         "arguments)")
     ap.add_argument("--md-only", action="store_true",
                     help="rebuild results.md from results.json (and soak.json) without running")
     ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
@@ -73,7 +84,7 @@ def main(argv=None) -> int:
             {"sections": args.only, "date": results["date"], "machine": results["machine"]}]
         results["date"], results["machine"] = old["date"], old["machine"]
     want = set(args.only or ["floor", "nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth",
-                             "parallel"])
+                             "parallel", "arguments"])
     t0 = time.monotonic()
     import floor, ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
     if "floor" in want:
@@ -97,9 +108,7 @@ def main(argv=None) -> int:
             batch = results.get("scale", {}).get("batch", {})
             return {"headless": rows, "plot": growth.plot(rows, batch, args.out / "cost_growth.png")}
         _step(results, "growth", grow)
-    if "parallel" in want:
-        import parallel
-        _step(results, "parallel", parallel.run, 200 if q else 1000)
+    _last_sections(results, want, q)
     results["total_wall_s"] = round(time.monotonic() - t0, 1)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "results.json").write_text(json.dumps(results, indent=1, default=_json))
