@@ -172,6 +172,8 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
             # one the wind is zero throughout, and the extra round trip costs a third of the speed.
             "lockstep_wait_for_wind": bool(lockstep and windy),
             "start_on_first_command": True,  # mission t = 0 is when the controller answers
+            # real time: and when the bringup releases every sim at once (_release_sims)
+            "start_held": not lockstep,
             # and, with --record, once the recorder reads the streams: the publishers keep
             # no history for a late joiner (quad_sim.ros.topics), so it must be there first
             "start_recorders": recorders,
@@ -191,8 +193,6 @@ def node_overrides(scenario: Scenario, kind: str, namespaces: list[str], lockste
                                 "schedule_enabled": g is not None}
         if g is not None:
             dist.update({"schedule_start_s": g.start_s, "default_gust_speed_m_s": g.speed_m_s,
-            # real time: and when the bringup releases every sim at once (_release_sims)
-            "start_held": not lockstep,
                          "default_gust_duration_s": g.duration_s, "default_gust_shape": g.shape})
         out[f"{prefix}/disturbance_node"] = dist
         for node, extra in position_mission.node_parameters(scenario).items():
@@ -433,6 +433,8 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
             if node == "controller_node":
                 _wait_for_readers(executor, monitor, group, readers)
+        if not args.lockstep:
+            _release_sims(executor, monitor, group)
     except _ChildExited as exc:
         return str(exc)
     say(f"flying {scenario.name} with {kind} "
@@ -452,8 +454,6 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
     """Before the sim starts: every controller's state and every disturbance
     node's wind are read by ``readers`` subscribers (the monitor and the
     recorder), and the controller listens for altitude. (A disturbance node
-        if not args.lockstep:
-            _release_sims(executor, monitor, group)
     still starting when a short lockstep run ended left a recording without
     wind.)"""
     from quad_sim.ros import domains, topics
@@ -482,25 +482,6 @@ def _wait_for_readers(executor, monitor, group: ProcessGroup, readers: int) -> N
                           "with --namespace NS or another ROS_DOMAIN_ID")
 
 
-class _ChildExited(Exception):
-    pass
-
-
-def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optional[str]:
-    """Spin until sim time reaches the scenario's end; the name of a dead child, if any."""
-    next_report = 0.0
-    last_t, last_change = -1.0, time.monotonic()
-    while True:
-        batch_end = time.monotonic() + _CHECK_PERIOD_S
-        while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
-            time.sleep(_MONITOR_BATCH_S)
-            _drain(executor, monitor)
-        _check_stop()
-        dead = group.first_exited()
-        if dead is not None:
-            return dead.name
-        t = monitor.sim_time_s()
-        if t != last_t:
 def _release_sims(executor, monitor, group: ProcessGroup) -> None:
     """Real time: the sims hold t = 0 (start_held) until every controller has answered
     its sim's first sample, the mission's graph matched; then all are released at once
@@ -542,6 +523,25 @@ def _wait_for(executor, group: ProcessGroup, missing, what: str) -> None:
                              f"{'; '.join(missing())}")
 
 
+class _ChildExited(Exception):
+    pass
+
+
+def _follow(executor, monitor, group: ProcessGroup, scenario: Scenario) -> Optional[str]:
+    """Spin until sim time reaches the scenario's end; the name of a dead child, if any."""
+    next_report = 0.0
+    last_t, last_change = -1.0, time.monotonic()
+    while True:
+        batch_end = time.monotonic() + _CHECK_PERIOD_S
+        while time.monotonic() < batch_end:  # callbacks first; the checks below are slower
+            time.sleep(_MONITOR_BATCH_S)
+            _drain(executor, monitor)
+        _check_stop()
+        dead = group.first_exited()
+        if dead is not None:
+            return dead.name
+        t = monitor.sim_time_s()
+        if t != last_t:
             last_t, last_change = t, time.monotonic()
         elif time.monotonic() - last_change > _STALL_TIMEOUT_S:
             raise SystemExit(f"[hover_bringup] error: sim time stuck at {t:.3f} s for "
