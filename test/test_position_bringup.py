@@ -119,3 +119,55 @@ def test_several_vehicles_in_position_mode_each_fly_the_scenario_as_headless(ros
             np.testing.assert_allclose(a[column], b[column], atol=2e-6, err_msg=f"{vehicle} {column}")
     assert sorted(p.name for p in (tmp_path / "fleet").glob("position-*.csv")) == [
         "position-fuzzy_position-quad1.csv", "position-fuzzy_position-quad2.csv"]
+
+
+def test_a_position_setpoint_published_mid_run_is_in_the_trace_and_measured_apart(ros, tmp_path):
+    """position_step_x cut to 8 s (before its step at 10 s), lockstep; at t >= 2 s a plain
+    publish (what `ros2 topic pub --once` sends) of (-1, 1, 8) m on position_setpoint: the
+    CSV's setpoint columns are the controller's (controller_state) and change once, at one
+    sample, y 0 -> 1 m; the table has a row for that change with its settling."""
+    import re
+    import time
+
+    from geometry_msgs.msg import PointStamped
+
+    from quad_sim.ros import topics
+
+    out_dir = tmp_path / "run"
+    proc = subprocess.Popen(["hover_bringup", "--scenario", "position_step_x", "--controller",
+                             "fuzzy_position", "--duration", "8", "--lockstep", "--out", str(out_dir)],
+                            env=ros.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    lines: list[str] = []
+    try:
+        deadline = time.monotonic() + 180.0
+        while time.monotonic() < deadline:  # the bringup's progress line past t = 2 s
+            lines.append(proc.stdout.readline())
+            m = re.search(r"t = +([0-9.]+) /", lines[-1])
+            if (m and float(m.group(1)) >= 2.0) or not lines[-1]:
+                break
+        if not (m and float(m.group(1)) >= 2.0):
+            pytest.fail("the flight did not pass t = 2 s:\n" + "".join(lines)[-3000:])
+        # (made now: a publisher of the mission's topics before the start is refused)
+        pub = ros.node.create_publisher(PointStamped, f"/{topics.POSITION_SETPOINT}", topics.PLAIN_QOS)
+        ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30.0, "the controller's reader")
+        msg = PointStamped()
+        msg.header.frame_id = topics.WORLD_FRAME
+        msg.point.x, msg.point.y, msg.point.z = -1.0, 1.0, 8.0  # 1 m in y off the scenario's
+        pub.publish(msg)
+        rest, _ = proc.communicate(timeout=240.0)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, rest[-3000:]
+    assert "new setpoint (-1, 1, 8) m" in rest, rest[-3000:]
+    trace = _csv(out_dir / "position-fuzzy_position.csv")
+    sp = np.stack([trace["setpoint_x_m"], trace["setpoint_y_m"], trace["setpoint_z_m"]], axis=1)
+    moved = np.flatnonzero(np.any(np.diff(sp, axis=0) != 0.0, axis=1)) + 1
+    assert len(moved) == 1, sp[moved]
+    assert tuple(sp[0]) == (-1.0, 0.0, 8.0) and tuple(sp[-1]) == (-1.0, 1.0, 8.0)
+    t_c = trace["t_s"][moved[0]]
+    assert 2.0 <= t_c < 8.0
+    assert trace["y_m"][-1] > 0.5   # it flew towards the new setpoint
+    row = next(ln for ln in rest.splitlines() if ln.startswith("  step at "))
+    assert row.startswith(f"  step at {t_c:.1f} s: (-1, 0, 8) -> (-1, 1, 8) m"), row

@@ -139,3 +139,43 @@ def test_the_tuned_fuzzy_preset_holds_closer_than_the_tuned_cascade_pid(hold_win
     assert m["fuzzy_position"].max_tilt_deg < 30.0
     assert m["fuzzy_position"].rms_position_error_m <= m["cascade_pid"].rms_position_error_m
     assert_allclose(m["fuzzy_position"].rms_position_error_m, 0.0215, atol=0.002)  # the table
+
+
+def test_a_setpoint_change_not_the_scenarios_is_measured_apart():
+    """position_step_x (2 m in x at 10 s) and then, at 14 s, a setpoint published by hand
+    (1 m in y): the scenario's step keeps its settling, the hold error ends at 14 s, and the
+    hand change gets a row of its own with its settling (first-order responses, tau 0.5 s)."""
+    import types
+
+    sc = load_scenario("position_step_x", CONFIG / "scenarios")
+    dt, tau = 0.002, 0.5
+    t = np.arange(0.0, sc.duration_s + dt / 2, dt)
+    sp = np.tile([0.0, 0.0, 8.0], (len(t), 1))
+    sp[t >= 10.0, 0] += 2.0
+    sp[t >= 14.0, 1] += 1.0
+    pos = sp.copy()
+    for k, (t_c, axis, size) in enumerate(((10.0, 0, 2.0), (14.0, 1, 1.0))):
+        after = t >= t_c
+        pos[after, axis] -= size * np.exp(-(t[after] - t_c) / tau)
+    trace = types.SimpleNamespace(t_s=t, position_enu_m=pos, setpoint=sp,
+                                  euler_rad=np.zeros((len(t), 3)), saturated=np.zeros(len(t), bool))
+    m = evaluate_position(trace, sc)
+    settle = tau * math.log(1.0 / 0.02)  # first order into 2 % of the step
+    assert m.settling_s == pytest.approx(settle, abs=2 * dt)
+    assert len(m.later) == 1
+    (step,) = m.later
+    assert step.t_s == pytest.approx(14.0) and step.from_enu_m == (2.0, 0.0, 8.0)
+    assert step.to_enu_m == (2.0, 1.0, 8.0)
+    assert step.settling_s == pytest.approx(settle, abs=2 * dt)
+    cut = evaluate_position(types.SimpleNamespace(
+        t_s=t[t < 14.0], position_enu_m=pos[t < 14.0], setpoint=sp[t < 14.0],
+        euler_rad=np.zeros((int(np.sum(t < 14.0)), 3)), saturated=np.zeros(int(np.sum(t < 14.0)), bool)), sc)
+    assert m.rms_position_error_m == cut.rms_position_error_m  # the hold error ends at the change
+    text = pm.table(sc, {"fuzzy_position": m})
+    assert "  step at 14.0 s: (2, 0, 8) -> (2, 1, 8) m" in text
+    # the scenario's own step alone is no change of this kind
+    sp2 = sp.copy()
+    sp2[:, 1] = 0.0
+    assert evaluate_position(types.SimpleNamespace(
+        t_s=t, position_enu_m=pos, setpoint=sp2, euler_rad=np.zeros((len(t), 3)),
+        saturated=np.zeros(len(t), bool)), sc).later == ()

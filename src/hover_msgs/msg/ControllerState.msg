@@ -4,6 +4,8 @@ std_msgs/Header header          # stamp: of the altitude sample answered
 string controller               # "fuzzy_pd", "pd" or "pid"
 string mode                     # "control", "failsafe" (stale or non-finite input) or "idle"
 float64 setpoint_m              # altitude setpoint [m], positive up
+float64 setpoint_x_m            # position mode: the setpoint's x (world ENU, with its step) [m]; altitude mode: NaN
+float64 setpoint_y_m            # position mode: the setpoint's y (world ENU, with its step) [m]; altitude mode: NaN
 float64 altitude_m              # altitude measured (the sample answered) [m]
 float64 error_m                 # e = setpoint - altitude (the observer's, if on) [m]
 float64 error_rate_m_s          # filtered de/dt, or -(observer climb rate) [m/s]

@@ -17,7 +17,11 @@ Settling (scenarios with a ``position_step``): the time from the step to
 the last (interpolated) entry into the band ``|error| <= 2 %`` of the step
 size, nan if outside it at the end. A run has ``crashed`` if a sample is not
 finite, the tilt passes 90 deg, or the vehicle is back on the ground
-(altitude <= 5 cm) after it had climbed above 0.5 m.
+(altitude <= 5 cm) after it had climbed above 0.5 m. A setpoint the controller
+flew to that is not the scenario's (published by hand mid-run, read from the
+trace's setpoint columns) ends the error and settling numbers at its first
+change, and each such change gets its own settling time (band 2 % of the
+change's size) until the next; tilt, rotor limit and crash stay whole-mission.
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 __all__ = ["PositionMetrics", "position_metrics", "evaluate_position", "window_start_s",
-           "tilt_rad", "settling_time_s", "COLUMNS", "HOLD_FROM_S", "SETTLE_BAND", "DEFINITIONS"]
+           "tilt_rad", "settling_time_s", "setpoint_changes", "PositionStep", "COLUMNS",
+           "HOLD_FROM_S", "SETTLE_BAND", "DEFINITIONS"]
 
 #: The hold window starts here at the latest [s] (mission time).
 HOLD_FROM_S = 10.0
@@ -50,6 +55,17 @@ COLUMNS = (("rms_position_error_m", "rms position error [m]"),
 
 
 @dataclasses.dataclass(frozen=True)
+class PositionStep:
+    """A setpoint change during a run that the scenario did not make, and its settling."""
+
+    t_s: float                    # when the controller flew to the new setpoint [s]
+    from_enu_m: tuple             # the setpoint before (x, y, z) [m]
+    to_enu_m: tuple               # the setpoint after (x, y, z) [m]
+    settling_s: float             # from t_s into 2 % of the change's size; nan if not settled
+    final_error_m: float          # |error| at the segment's last sample [m]
+
+
+@dataclasses.dataclass(frozen=True)
 class PositionMetrics:
     """The numbers of one position-mode run (see the module doc)."""
 
@@ -61,6 +77,7 @@ class PositionMetrics:
     crashed: bool
     window_start_s: float         # start of the hold window [s]
     final_error_m: float          # |error| at the last sample [m]
+    later: tuple = ()             # PositionStep per setpoint change not the scenario's
 
 
 def tilt_rad(euler_rad: ArrayLike) -> np.ndarray:
@@ -147,12 +164,55 @@ def window_start_s(scenario) -> float:
     return float(min(min(events), scenario.duration_s))
 
 
+def setpoint_changes(t_s: ArrayLike, setpoint_enu_m: ArrayLike, scenario) -> list[tuple]:
+    """(time [s], from (x, y, z), to (x, y, z)) of each change of the setpoint columns
+    that is not the scenario's own step (its time, within half a sample, and offset)."""
+    t = np.asarray(t_s, dtype=float)
+    sp = np.asarray(setpoint_enu_m, dtype=float).reshape(-1, 3)
+    st = scenario.position_step
+    half_dt = 0.5 * float(np.min(np.diff(t))) if len(t) > 1 else 0.0
+    out = []
+    for i in np.flatnonzero(np.any(sp[1:] != sp[:-1], axis=1)) + 1:
+        if not (np.all(np.isfinite(sp[i])) and np.all(np.isfinite(sp[i - 1]))):
+            continue
+        ours = (st is not None and abs(t[i] - st.start_s) <= half_dt
+                and np.allclose(sp[i] - sp[i - 1], st.offset_m, rtol=0.0, atol=1e-9))
+        if not ours:
+            out.append((float(t[i]), tuple(map(float, sp[i - 1])), tuple(map(float, sp[i]))))
+    return out
+
+
 def evaluate_position(trace, scenario) -> PositionMetrics:
-    """:func:`position_metrics` of a PositionTrace flying ``scenario``."""
+    """:func:`position_metrics` of a PositionTrace flying ``scenario``, with the
+    setpoint changes that are not the scenario's measured apart (see the module doc)."""
     st = scenario.position_step
     setpoint = getattr(trace, "setpoint_enu_m", None)
     setpoint = trace.setpoint if setpoint is None else setpoint
-    return position_metrics(trace.t_s, trace.position_enu_m, setpoint, trace.euler_rad,
-                            trace.saturated, window_start_s=window_start_s(scenario),
-                            step_start_s=None if st is None else st.start_s,
-                            step_size_m=0.0 if st is None else math.hypot(*st.offset_m))
+    t = np.asarray(trace.t_s, dtype=float)
+    p = np.asarray(trace.position_enu_m, dtype=float).reshape(-1, 3)
+    sp = np.asarray(setpoint, dtype=float).reshape(-1, 3)
+    euler, sat = np.asarray(trace.euler_rad), np.asarray(trace.saturated)
+    start = window_start_s(scenario)
+    step_start = None if st is None else st.start_s
+    step_size = 0.0 if st is None else math.hypot(*st.offset_m)
+    whole = position_metrics(t, p, sp, euler, sat, window_start_s=start,
+                             step_start_s=step_start, step_size_m=step_size)
+    changes = setpoint_changes(t, sp, scenario)
+    if not changes:
+        return whole
+    before = t < changes[0][0]
+    rms = mx = settle = math.nan  # the hold window begins after the first change
+    if before.sum() >= 2 and np.any(t[before] >= start):
+        cut = position_metrics(t[before], p[before], sp[before], euler[before], sat[before],
+                               window_start_s=start, step_start_s=step_start, step_size_m=step_size)
+        rms, mx, settle = cut.rms_position_error_m, cut.max_position_error_m, cut.settling_s
+    err = np.linalg.norm(sp - p, axis=1)
+    later = []
+    for i, (t_c, a, b) in enumerate(changes):
+        until = changes[i + 1][0] if i + 1 < len(changes) else math.inf
+        seg = (t >= t_c) & (t < until)
+        band = SETTLE_BAND * math.dist(a, b)
+        later.append(PositionStep(t_c, a, b, settling_time_s(t[seg], err[seg], t_c, band),
+                                  float(err[seg][-1])))
+    return dataclasses.replace(whole, later=tuple(later), rms_position_error_m=rms,
+                               max_position_error_m=mx, settling_s=settle)

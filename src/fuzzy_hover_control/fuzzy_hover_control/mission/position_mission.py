@@ -127,6 +127,10 @@ def fly_run(scenario: Scenario, kind: str, quad: Optional[QuadParams] = None,
                         faults=f, progress=progress)
 
 
+def _point(p) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in p) + ")"
+
+
 def _fmt(x: float, digits: int = 3) -> str:
     return "-" if math.isnan(x) else "inf" if math.isinf(x) else f"{x:.{digits}f}"
 
@@ -140,6 +144,10 @@ def table(scenario: Scenario, results: Mapping[str, PositionMetrics], *,
     for label, m in results.items():
         rows.append([label] + [_fmt(getattr(m, key), 1 if key in ("max_tilt_deg", "rotor_limit_pct")
                                     else 3) for key, _ in COLUMNS])
+        for step in m.later:  # a setpoint changed during the run: its own settling
+            rows.append([f"  step at {step.t_s:.1f} s: {_point(step.from_enu_m)} -> "
+                         f"{_point(step.to_enu_m)} m"]
+                        + [_fmt(step.settling_s) if key == "settling_s" else "-" for key, _ in COLUMNS])
     if markdown:
         lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         lines += ["| " + " | ".join(r) + " |" for r in rows]
@@ -150,6 +158,9 @@ def table(scenario: Scenario, results: Mapping[str, PositionMetrics], *,
     start = next(iter(results.values())).window_start_s if results else 0.0
     notes = [f"position error over t >= {start:g} s (the hold window); tilt and rotor limit over "
              f"the whole {scenario.duration_s:g} s"]
+    if any(m.later for m in results.values()):
+        notes.append("a setpoint changed during the run: error and settling until its first change, "
+                     "each change's settling on its own row")
     crashed = [label for label, m in results.items() if m.crashed]
     if crashed:
         notes.append("crashed or flipped: " + ", ".join(crashed))

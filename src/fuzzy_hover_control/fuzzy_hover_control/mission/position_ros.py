@@ -86,6 +86,25 @@ def traces_of_run(mcap: Any, namespaces: Sequence[str], scenario: Any) -> dict[s
             for i, ns in enumerate(namespaces)}
 
 
+def _flown_setpoints(ts: np.ndarray, state: Sequence[tuple], scenario: Any,
+                     offset_y_m: float) -> np.ndarray:
+    """(n, 3) setpoint of each sample time: the last controller state's at or before it
+    (shifted back by the fleet offset), the scenario's before the first state."""
+    base, step = scenario_setpoints(scenario)
+    setpoint = np.tile(np.array(base, dtype=float), (len(ts), 1))
+    if step is not None:
+        setpoint[ts >= step[0]] += np.array(step[1], dtype=float)
+    flown = sorted((s[0], s[4]) for s in state if len(s) > 4 and all(map(math.isfinite, s[4])))
+    if flown:
+        state_t = np.array([t for t, _ in flown])
+        state_sp = np.array([sp for _, sp in flown], dtype=float).reshape(len(flown), 3)
+        state_sp[:, 1] -= offset_y_m  # the scenario's frame, as the position
+        idx = np.searchsorted(state_t, ts + _STAMP_TOL_S, side="right") - 1
+        known = idx >= 0
+        setpoint[known] = state_sp[idx[known]]
+    return setpoint
+
+
 def _first_by_stamp(samples: Sequence[tuple]) -> dict[float, tuple]:
     out: dict[float, tuple] = {}
     for s in samples:
@@ -99,7 +118,10 @@ def position_trace(pose: Sequence[tuple], motor: Sequence[tuple], state: Sequenc
 
     * ``pose``: (t [s], position ENU (3), orientation xyzw (4)),
     * ``motor``: (t, four rotor speeds [rad/s]),
-    * ``state``: (t, command, saturated, mode) of controller_state,
+    * ``state``: (t, command, saturated, mode, setpoint (x, y, z) [m]) of controller_state:
+      each sample's setpoint is the one the controller flew it to (the last state stamped
+      at or before it; before the first, the scenario's), so a setpoint published by hand
+      mid-run is in the trace,
     * ``wind``: (t, wind ENU (3) [m/s]);
 
     ``offset_y_m`` is the vehicle's fleet offset, taken off its position.
@@ -124,10 +146,7 @@ def position_trace(pose: Sequence[tuple], motor: Sequence[tuple], state: Sequenc
         idx = np.searchsorted(wind_t, ts + _STAMP_TOL_S, side="right") - 1
         held = idx >= 0  # before the first sample: calm
         wind_enu[held] = wind_v[idx[held]]
-    base, step = scenario_setpoints(scenario)
-    setpoint = np.tile(np.array(base, dtype=float), (n, 1))
-    if step is not None:
-        setpoint[ts >= step[0]] += np.array(step[1], dtype=float)
+    setpoint = _flown_setpoints(ts, state, scenario, offset_y_m)
     nan3 = np.full((n, 3), math.nan)
     return PositionTrace(ts, position, nan3.copy(), euler, setpoint, rotor, wind_enu,
                          nan3.copy(), np.full(n, math.nan), saturated, valid)

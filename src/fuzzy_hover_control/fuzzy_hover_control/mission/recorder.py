@@ -293,6 +293,12 @@ def state_sample(m: ControllerState) -> tuple[float, float, bool, str, float]:
     return stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode, m.setpoint_m
 
 
+def position_state_sample(m: ControllerState) -> tuple[float, float, bool, str, tuple]:
+    """(stamp [s], command [rad/s], saturated, mode, the setpoint flown to (x, y, z) ENU [m])."""
+    return (stamp_to_ns(m.header.stamp) * 1e-9, m.command_rad_s, m.saturated, m.mode,
+            (m.setpoint_x_m, m.setpoint_y_m, m.setpoint_m))
+
+
 def wind_sample(m: Vector3Stamped) -> tuple[float, float]:
     return stamp_to_ns(m.header.stamp) * 1e-9, m.vector.z
 
@@ -314,7 +320,7 @@ def position_samples_from_mcap(path: Path, namespaces: list[str]) -> dict[str, t
     """(pose, motor, controller state, wind vector) samples per namespace, from a recording."""
     out: dict[str, tuple[list, list, list, list]] = {ns: ([], [], [], []) for ns in namespaces}
     kinds = {topics.POSE: (0, pose_sample), topics.MOTOR_SPEEDS: (1, motor_sample),
-             topics.CONTROLLER_STATE: (2, state_sample), topics.WIND: (3, wind_vector_sample)}
+             topics.CONTROLLER_STATE: (2, position_state_sample), topics.WIND: (3, wind_vector_sample)}
     for ns in namespaces:
         base = f"/{ns}/" if ns else "/"
         wanted = {base + name: kind for name, kind in kinds.items()}

@@ -18,6 +18,7 @@ it. Parameter ``controller`` picks ``fuzzy_pd`` (the paper's), ``pd`` or
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Optional
 
@@ -191,6 +192,7 @@ def state_message(d: Decision, stamp, sup: AltitudeSupervisor,
     m.controller = sup.settings.controller
     m.mode = d.mode
     m.setpoint_m = sup.setpoint_m
+    m.setpoint_x_m = m.setpoint_y_m = math.nan  # altitude mode holds no x, y
     m.altitude_m = sup.last_altitude_m
     m.error_m = out.error_m
     m.error_rate_m_s = out.error_rate_m_s
@@ -212,7 +214,8 @@ def position_state_message(d: PositionDecision, stamp, mode: PositionMode,
     m.controller = sup.settings.position_controller
     m.mode = d.mode
     last = sup.last_sample
-    m.setpoint_m = (sup.setpoint if last is None else sup.setpoint_at(last.t_s)).position_enu_m[2]
+    m.setpoint_x_m, m.setpoint_y_m, m.setpoint_m = (
+        sup.setpoint if last is None else sup.setpoint_at(last.t_s)).position_enu_m
     m.altitude_m = last.position_enu_m[2] if last is not None else 0.0
     m.error_m = out.position_error_m[2]
     m.error_rate_m_s = m.p_part_rad_s = m.d_part_rad_s = m.i_part_rad_s = 0.0
