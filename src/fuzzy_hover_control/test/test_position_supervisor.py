@@ -207,6 +207,19 @@ def test_setpoints_checked_and_altitude_setpoint_moves_z_only():
     assert ctl.calls[-1][1].position_enu_m == (3.0, 4.0, 6.0)
 
 
+def test_a_setpoint_with_a_yaw_sets_it_and_one_without_keeps_it():
+    sup, ctl = make(target_yaw_rad=0.3)
+    assert sup.set_setpoint((1.0, 2.0, 3.0), yaw_rad=-1.2) is None
+    assert sup.setpoint == ((1.0, 2.0, 3.0), -1.2)
+    assert sup.set_setpoint((0.0, 0.0, 4.0)) is None
+    assert sup.setpoint.yaw_rad == -1.2
+    for bad in (math.nan, 3.5, -math.inf):
+        assert "needs a finite yaw in [-pi, pi] rad" in sup.set_setpoint((5.0, 5.0, 5.0), bad)
+    assert sup.setpoint == ((0.0, 0.0, 4.0), -1.2)
+    pair(sup, 0, 1.0)
+    assert ctl.calls[-1][1] == ((0.0, 0.0, 4.0), -1.2)
+
+
 def test_reconfigure_takes_a_changed_target_and_keeps_the_mode():
     sup, ctl = make()
     pair(sup, 0, 1.0)

@@ -131,14 +131,19 @@ class PositionSupervisor:
         x, y, z = self.setpoint.position_enu_m
         return f"({x:g}, {y:g}, {z:g}) m, yaw {self.setpoint.yaw_rad:g} rad"
 
-    def set_setpoint(self, position_enu_m: Sequence[float]) -> Optional[str]:
-        """A new position setpoint (world ENU [m], yaw kept); returns why it was refused, or None."""
+    def set_setpoint(self, position_enu_m: Sequence[float],
+                     yaw_rad: Optional[float] = None) -> Optional[str]:
+        """A new position setpoint (world ENU [m]; yaw about world z [rad], None: kept);
+        returns why it was refused (naming the range), or None."""
         x, y, z = (float(v) for v in position_enu_m)
         limit = self.settings.max_altitude_m
         if not (_finite((x, y, z)) and abs(x) <= _WORLD_M and abs(y) <= _WORLD_M and 0.0 <= z <= limit):
             return (f"setpoint ({x!r}, {y!r}, {z!r}) m: needs finite x, y within +-{_WORLD_M:g} m "
                     f"and z in [0, {limit:g}] m (max_altitude_m)")
-        self.setpoint = self.setpoint._replace(position_enu_m=(x, y, z))
+        if yaw_rad is not None and not (math.isfinite(yaw_rad) and abs(yaw_rad) <= math.pi):
+            return f"yaw {yaw_rad!r} rad: needs a finite yaw in [-pi, pi] rad (as target_yaw_rad)"
+        self.setpoint = PositionSetpoint((x, y, z), self.setpoint.yaw_rad if yaw_rad is None
+                                         else float(yaw_rad))
         return None
 
     def set_altitude_setpoint(self, z_m: float) -> Optional[str]:

@@ -39,6 +39,7 @@ from quad_sim.ros.params import SpecParameters
 from quad_sim.ros.runner import main_for
 
 from fuzzy_hover_control.nodes.position_mode import PositionMode
+from fuzzy_hover_control.nodes.steering import steer_altitude
 
 
 class ControllerNode(Node):
@@ -69,6 +70,7 @@ class ControllerNode(Node):
                                  event_callbacks=self._altitude_watch.callbacks)
         # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
         subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
+        steer_altitude(self, lambda: self.sup)  # RViz2's goal_pose and clicked_point: z alone
         self._watchdog: Optional[Timer] = None
         self._start_watchdog()
 

@@ -3,7 +3,8 @@
 Subscribes ``pose`` (geometry_msgs/PoseStamped) and ``imu`` (sensor_msgs/Imu,
 REP 145) of the sim, ``position_setpoint`` (geometry_msgs/PointStamped, frame
 ``world`` or empty, m) and ``altitude_setpoint`` (std_msgs/Float64: a new z),
-both reached by latched and plain publishers (:mod:`quad_sim.ros.inputs`);
+both reached by latched and plain publishers (:mod:`quad_sim.ros.inputs`),
+and RViz2's ``goal_pose`` and ``clicked_point`` (:mod:`.steering`);
 publishes on ``motor_speeds`` the four rotor speeds answering each stamp once
 its pose and its imu are both in, stamped with that stamp (the sim's lockstep
 matches by stamp), and ``controller_state`` with it (altitude fields: z; the
@@ -29,7 +30,7 @@ from quad_sim.ros import topics
 from quad_sim.ros.convert import imu_values, point_values, pose_values, stamp_to_ns
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 
-_FRAMES = ("", topics.WORLD_FRAME)  # a setpoint's frame: world ENU (empty: `ros2 topic pub`'s default)
+from fuzzy_hover_control.nodes.steering import frame_problem, steer_position
 
 
 class PositionMode:
@@ -51,6 +52,7 @@ class PositionMode:
                                  event_callbacks=self._watches[topics.IMU].callbacks)
         subscribe_input(node, PointStamped, topics.POSITION_SETPOINT, self._on_setpoint)
         subscribe_input(node, Float64, topics.ALTITUDE_SETPOINT, self._on_altitude_setpoint)
+        steer_position(node, lambda: self.sup, self._setpoint_log)
         self._watchdog: Any = None
         self._start_watchdog()
         self._log_settings()
@@ -117,21 +119,22 @@ class PositionMode:
         return on_change
 
     def _on_setpoint(self, msg: PointStamped) -> None:
-        if msg.header.frame_id not in _FRAMES:
-            problem: Optional[str] = (f"frame {msg.header.frame_id!r} is not {topics.WORLD_FRAME!r} "
-                                      "(no transforms here)")
-        else:
+        problem = frame_problem(msg.header.frame_id)
+        if problem is None:
             problem = self.sup.set_setpoint(point_values(msg))
         self._setpoint_log(problem)
 
     def _on_altitude_setpoint(self, msg: Float64) -> None:
         self._setpoint_log(self.sup.set_altitude_setpoint(msg.data))
 
-    def _setpoint_log(self, problem: Optional[str]) -> None:
+    def _setpoint_log(self, problem: Optional[str], topic: str = "") -> None:
+        """One line per setpoint: applied, or refused with why (``topic``: the steering one)."""
+        source = f" from {topic}" if topic else ""
         if problem is None:
-            self.node.get_logger().info(f"new setpoint {self.sup.setpoint_text()}")
+            self.node.get_logger().info(f"new setpoint {self.sup.setpoint_text()}{source}")
         else:
-            self.node.get_logger().warning(f"refused setpoint: {problem}; keeping {self.sup.setpoint_text()}")
+            self.node.get_logger().warning(f"refused {topic or 'setpoint'}: {problem}; "
+                                           f"keeping {self.sup.setpoint_text()}")
 
     def _send(self, d: Optional[PositionDecision]) -> None:
         if d is not None:

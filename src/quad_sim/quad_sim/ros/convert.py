@@ -13,11 +13,13 @@ matrix is all zeros, which sensor_msgs/Imu defines as "covariance unknown".
 Element 0 = -1 ("this quantity is not given") would be wrong: all three are given.
 """
 
-from typing import NamedTuple, Sequence
+from typing import NamedTuple, Optional, Sequence
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, PoseStamped
 from sensor_msgs.msg import Imu
+
+from quad_sim.physics.frames import euler_zyx_from_quaternion
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
@@ -88,3 +90,14 @@ def point_values(msg: PointStamped) -> Vec3:
     """The point of a PointStamped [m] (the frame is the caller's to check)."""
     p = msg.point
     return (p.x, p.y, p.z)
+
+
+def goal_pose_values(msg: PoseStamped) -> tuple[Vec3, Optional[float]]:
+    """(position ENU [m], yaw about world z [rad], REP 103) of a goal pose, as RViz2's
+    "2D Goal Pose" sends it; the yaw is None for a quaternion of no rotation (zero or not
+    finite). The frame is the caller's to check."""
+    position, orientation = pose_values(msg)
+    try:
+        return position, euler_zyx_from_quaternion(orientation)[2]
+    except ValueError:
+        return position, None

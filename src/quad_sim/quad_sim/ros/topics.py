@@ -79,6 +79,11 @@ ALTITUDE_SETPOINT = "altitude_setpoint"  # std_msgs/Float64 [m]
 # quad_sim.ros.inputs.subscribe_input (latched and plain writers, `ros2 topic pub`, reach it)
 POSITION_SETPOINT = "position_setpoint"
 CONTROLLER_STATE = "controller_state"    # hover_msgs/ControllerState
+# RViz2's "2D Goal Pose" (geometry_msgs/PoseStamped: x, y, yaw) and "Publish Point"
+# (geometry_msgs/PointStamped: x, y, z) tools, read by the controller as setpoints (frame
+# "world" or empty), with quad_sim.ros.inputs.subscribe_input like the setpoints above
+GOAL_POSE = "goal_pose"
+CLICKED_POINT = "clicked_point"
 # std_msgs/UInt64, hover_record -> sim_node: how many pose samples of this vehicle the
 # recorder has written, every RECORD_PROGRESS_EVERY of them. In lockstep with
 # start_recorders the sim holds its next sample while it has published
