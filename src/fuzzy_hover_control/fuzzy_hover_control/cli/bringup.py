@@ -100,9 +100,9 @@ RULES = (
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="hover_bringup", description=__doc__.split("\n\n")[0],
+    ap = argparse.ArgumentParser(prog="hover_bringup", description=(__doc__ or "").split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog=__doc__.split("Examples::")[1])
+                                 epilog=(__doc__ or "").partition("Examples::")[2])  # python -OO: no docstrings
     ap.add_argument("--scenario", default="hover_8m_gust",
                     type=arguments.text("a name in config/scenarios/ or a path to a scenario YAML"),
                     help="name in config/scenarios/ or a path (default: %(default)s)")

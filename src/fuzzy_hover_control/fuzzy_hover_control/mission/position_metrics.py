@@ -6,22 +6,7 @@ position and its setpoint ``position_enu_m``, ``setpoint_enu_m`` (n, 3) [m],
 the attitude ``euler_rad`` (n, 3) (REP 103 roll, pitch, yaw), and
 ``saturated`` (n,) (a rotor command at a limit).
 
-Definitions (:data:`DEFINITIONS`): the position error is the 3D distance
-``|setpoint - position|`` [m]. Its RMS and maximum are taken over the *hold
-window*, from :func:`window_start_s` (the earlier of 10 s, when every
-controller has finished the climb to 8 m from the ground, and the first
-disturbance or setpoint step of the scenario) to the end. Tilt, the angle of
-the body z axis from the vertical, ``acos(cos(roll) cos(pitch))``, and the
-share of samples at a rotor limit are taken over the whole mission.
-Settling (scenarios with a ``position_step``): the time from the step to
-the last (interpolated) entry into the band ``|error| <= 2 %`` of the step
-size, nan if outside it at the end. A run has ``crashed`` if a sample is not
-finite, the tilt passes 90 deg, or the vehicle is back on the ground
-(altitude <= 5 cm) after it had climbed above 0.5 m. A setpoint the controller
-flew to that is not the scenario's (published by hand mid-run, read from the
-trace's setpoint columns) ends the error and settling numbers at its first
-change, and each such change gets its own settling time (band 2 % of the
-change's size) until the next; tilt, rotor limit and crash stay whole-mission.
+The definitions of every number are in :data:`DEFINITIONS`.
 """
 
 from __future__ import annotations
@@ -44,7 +29,25 @@ SETTLE_BAND = 0.02
 GROUND_M = 0.05       # "back on the ground" [m]
 AIRBORNE_M = 0.5      # "had climbed" [m]
 
-DEFINITIONS = __doc__.split("Definitions (:data:`DEFINITIONS`): ", 1)[1]
+#: What each number of :class:`PositionMetrics` means.
+DEFINITIONS = """\
+the position error is the 3D distance
+``|setpoint - position|`` [m]. Its RMS and maximum are taken over the *hold
+window*, from :func:`window_start_s` (the earlier of 10 s, when every
+controller has finished the climb to 8 m from the ground, and the first
+disturbance or setpoint step of the scenario) to the end. Tilt, the angle of
+the body z axis from the vertical, ``acos(cos(roll) cos(pitch))``, and the
+share of samples at a rotor limit are taken over the whole mission.
+Settling (scenarios with a ``position_step``): the time from the step to
+the last (interpolated) entry into the band ``|error| <= 2 %`` of the step
+size, nan if outside it at the end. A run has ``crashed`` if a sample is not
+finite, the tilt passes 90 deg, or the vehicle is back on the ground
+(altitude <= 5 cm) after it had climbed above 0.5 m. A setpoint the controller
+flew to that is not the scenario's (published by hand mid-run, read from the
+trace's setpoint columns) ends the error and settling numbers at its first
+change, and each such change gets its own settling time (band 2 % of the
+change's size) until the next; tilt, rotor limit and crash stay whole-mission.
+"""
 
 #: (attribute, column header) of the summary table, in order.
 COLUMNS = (("rms_position_error_m", "rms position error [m]"),
