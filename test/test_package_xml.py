@@ -40,6 +40,7 @@ MODULE_KEYS = {
 NO_ROSDEP_KEY = {
     "mcap": "pip install mcap mcap-ros2-support (recording)",
     "mcap_ros2": "pip install mcap mcap-ros2-support (recording)",
+    "foxglove": "pip install foxglove-sdk (the live view, hover_view)",
     "skfuzzy": "pip: scikit-fuzzy, a test-only reference implementation",
     "control": "pip: control (python-control), a test-only reference",
     "dask": "pip install dask distributed (hover_tune --workers > 1 or --scheduler)",

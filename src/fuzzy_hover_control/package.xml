@@ -25,6 +25,8 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- Recording (hover_record, and hover_bringup with its record option) needs the mcap packages, which
        have no apt package: pip install mcap mcap-ros2-support -->
+  <!-- The live view (hover_view, and hover_bringup with its view option) needs the Foxglove SDK, which
+       has no apt package either: pip install foxglove-sdk -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>builtin_interfaces</test_depend>

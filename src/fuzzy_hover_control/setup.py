@@ -33,6 +33,7 @@ setup(
             'hover_results = fuzzy_hover_control.cli.results:main',
             'hover_record = fuzzy_hover_control.mission.recorder:main',
             'hover_tune = fuzzy_hover_control.cli.tune:main',
+            'hover_view = fuzzy_hover_control.nodes.view_node:main',
         ],
     },
 )

@@ -1,0 +1,213 @@
+"""The live view's core, ROS-free: what ``hover_view`` relays, how often, and what it drops.
+
+``hover_view`` (fuzzy_hover_control/nodes/view_node.py) serves the Foxglove
+WebSocket protocol on 127.0.0.1 (``view_port``, default 8765) with the
+``foxglove-sdk`` package and relays the suite's topics as ROS 2 channels:
+schema encoding ``ros2msg`` (the .msg text with its dependencies, the one
+definition of ``mission.recorder.message_definition``, what foxglove_bridge and
+rosbag2's MCAP writer send) and message encoding ``cdr``, the bytes as they
+came off DDS (``raw=True``: nothing is decoded or re-encoded on the way).
+
+Back-pressure policy (nothing the view or a client does can slow the sim):
+
+- The view is a process of its own, a DDS reader like any other: its readers
+  keep the last few samples (KEEP_LAST), so a view that falls behind loses
+  the oldest samples in its own reader queue; the sim's writers never wait
+  for it (the lockstep sim waits only for the recorder, ``start_recorders``).
+- The 500 Hz streams (and /tf, /clock) are decimated to ``view_rate_hz``
+  (default 60 Hz, by wall time: the newest sample is relayed once a period
+  has passed since the last one relayed on that channel); ``full_rate: true``
+  relays every sample. Latched topics and setpoints are never decimated.
+- A channel nobody subscribes to costs one check per sample (nothing is
+  copied to the server).
+- Each client has its own queue in the server, at most ``CLIENT_BACKLOG``
+  messages; when a client lags (a paused socket, a slow link) the oldest
+  queued messages are dropped, so what it gets when it reads again is the
+  newest message of each channel. The SDK sends from its own threads: a
+  stalled client never blocks the relay.
+- Latched topics (/tf_static, robot_description, the setpoints) are read with
+  transient-local QoS and their last message is kept, and sent again when a
+  client subscribes, so a client that connects after the sim started still
+  gets the URDF and the rotor frames.
+
+What the view does not do: no authentication (it binds to 127.0.0.1 only),
+no serving of the Foxglove app, no remote access, no recording.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import errno
+import importlib.util
+import socket
+import time
+from typing import Callable, Optional
+
+from quad_sim.spec import NodeSpec, param, validate
+from quad_sim.vehicle import QuadParams
+
+VIEW_HOST = "127.0.0.1"  # never another interface: the server has no authentication
+VIEW_NODE_NAME = "hover_view"
+# Messages queued per client in the server before the oldest is dropped: about
+# 0.1 s of every channel of a four-vehicle fleet at 60 Hz.
+CLIENT_BACKLOG = 256
+# Depth of the view's own DDS readers of the streams: enough to ride out a
+# scheduling hiccup, little enough that a lagging view drops rather than queues.
+READER_DEPTH = 10
+MAX_LATCHED = 64  # distinct latched messages kept per topic (one per vehicle's sim)
+INSTALL_HINT = "pip install foxglove-sdk (the view only; make build installs it in .venv)"
+
+STREAM = "stream"    # a sample stream: decimated to view_rate_hz unless full_rate
+LATCHED = "latched"  # sent once by a latched publisher: transient local, kept, resent
+INPUT = "input"      # a setpoint: latched and plain writers, every sample relayed
+KINDS = (STREAM, LATCHED, INPUT)
+
+
+def _namespaces_problem(text: str) -> Optional[str]:
+    """Why ``namespaces`` (comma-separated vehicle namespaces) is not valid, or None."""
+    names = split_namespaces(text)
+    for name in names:
+        if not name or not all(c.isalnum() or c == "_" for c in name) or name[0].isdigit():
+            return (f"parameter 'namespaces': {name!r} is no ROS namespace (letters, digits and "
+                    f"'_', not starting with a digit)")
+    if len(set(names)) != len(names):
+        return "parameter 'namespaces': a vehicle given twice"
+    return None
+
+
+def split_namespaces(text: str) -> list[str]:
+    """The vehicles of a ``namespaces`` value: '' is one vehicle without a namespace."""
+    stripped = text.strip()
+    return [n.strip().strip("/") for n in stripped.split(",")] if stripped else []
+
+
+@dataclasses.dataclass(frozen=True)
+class ViewSettings:
+    """hover_view's parameters (read at start-up)."""
+
+    view_port: int = param(8765, unit="-", low=1, high=65535,
+                           doc="TCP port of the Foxglove WebSocket server on 127.0.0.1")
+    view_rate_hz: float = param(60.0, unit="Hz", low=1.0, high=1000.0,
+                                doc="rate each sample stream (and /tf, /clock) is relayed at")
+    full_rate: bool = param(False, unit="",
+                            doc="relay every sample of every stream (no decimation)")
+    namespaces: str = param("", unit="-",
+                            doc="the vehicles, comma-separated (e.g. quad1,quad2); '' is one "
+                                "vehicle without a namespace")
+
+    def __post_init__(self) -> None:
+        validate(self)
+        problem = _namespaces_problem(self.namespaces)
+        if problem is not None:
+            raise ValueError(problem)
+
+    def vehicles(self) -> list[str]:
+        return split_namespaces(self.namespaces) or [""]
+
+
+HOVER_VIEW = NodeSpec(VIEW_NODE_NAME, {"view": (ViewSettings, "")},
+                      read_only=tuple(f.name for f in dataclasses.fields(ViewSettings)),
+                      accepts=(QuadParams,))
+
+
+def vehicle_topic(namespace: str, name: str) -> str:
+    """The absolute name of a vehicle's topic (``pose`` of ``quad1`` is ``/quad1/pose``)."""
+    if name.startswith("/"):
+        return f"/{namespace}{name}" if namespace else name
+    return f"/{namespace}/{name}" if namespace else f"/{name}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Relay:
+    """One channel of the view: the absolute topic, its ROS type and how it is relayed."""
+
+    topic: str
+    type_name: str   # 'pkg/msg/Name'
+    kind: str        # STREAM, LATCHED or INPUT
+
+
+def relays(namespaces: list[str], vehicle: list[tuple[str, str, str]],
+           shared: list[tuple[str, str, str]]) -> list[Relay]:
+    """Every channel: each vehicle's topics (``(name, type, kind)``) under its
+    namespace, then the topics all vehicles share (/tf, /tf_static), once."""
+    for _, _, kind in (*vehicle, *shared):
+        if kind not in KINDS:
+            raise ValueError(f"relay kind {kind!r} is not one of {KINDS}")
+    out = [Relay(vehicle_topic(ns, name), type_name, kind)
+           for ns in namespaces for name, type_name, kind in vehicle]
+    out += [Relay(name, type_name, kind) for name, type_name, kind in shared]
+    return out
+
+
+class Decimator:
+    """Says which samples of a channel to relay: at most one per period of wall time.
+
+    ``rate_hz`` None relays every sample. The first sample is always relayed;
+    then a sample is relayed once ``1 / rate_hz`` has passed since the last
+    relayed one, so a channel is sent at about ``rate_hz`` whatever its source
+    rate, and a slower source is sent whole.
+    """
+
+    def __init__(self, rate_hz: Optional[float], clock: Callable[[], float] = time.monotonic) -> None:
+        if rate_hz is not None and not rate_hz > 0:
+            raise ValueError(f"rate_hz must be > 0, got {rate_hz!r}")
+        self._period = None if rate_hz is None else 1.0 / rate_hz
+        self._clock = clock
+        self._last: Optional[float] = None
+
+    def due(self) -> bool:
+        if self._period is None:
+            return True
+        now = self._clock()
+        if self._last is not None and now - self._last < self._period:
+            return False
+        self._last = now
+        return True
+
+
+class LatchedCache:
+    """The last messages of each latched channel, to send again to a new subscriber.
+
+    A topic keeps up to ``MAX_LATCHED`` distinct messages, the newest ones:
+    /tf_static has one latched message per vehicle's sim, each with its own
+    frames, and a client needs all of them.
+    """
+
+    def __init__(self) -> None:
+        self._last: dict[str, list[bytes]] = {}
+        self._pending: set[str] = set()
+
+    def keep(self, topic: str, data: bytes) -> None:
+        kept = self._last.setdefault(topic, [])
+        if data in kept:
+            kept.remove(data)
+        kept.append(data)
+        del kept[:-MAX_LATCHED]
+
+    def subscribed(self, topic: str) -> None:
+        """A client subscribed to ``topic``: its kept messages are due again (if latched)."""
+        self._pending.add(topic)
+
+    def due(self) -> list[tuple[str, bytes]]:
+        """(topic, message) of each kept message of the channels subscribed to since the last call."""
+        out = [(t, d) for t in sorted(self._pending) for d in self._last.get(t, [])]
+        self._pending.clear()
+        return out
+
+
+def port_problem(port: int, host: str = VIEW_HOST) -> Optional[str]:
+    """One line naming the port when the view could not listen on it, else None."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError as exc:
+            why = "in use" if exc.errno == errno.EADDRINUSE else (exc.strerror or str(exc))
+            return f"port {port} on {host} is {why}"
+    return None
+
+
+def foxglove_missing() -> Optional[str]:
+    """None when the SDK imports; else one line saying how to get it."""
+    if importlib.util.find_spec("foxglove") is None:
+        return f"the live view needs the Python package foxglove-sdk: {INSTALL_HINT}"
+    return None

@@ -1,0 +1,179 @@
+"""hover_view: the suite's topics live in Foxglove, over the Foxglove WebSocket protocol.
+
+A thin node over :mod:`fuzzy_hover_control.mission.live_view` (the policy:
+what is relayed, decimation, back-pressure; read its docstring). It reads
+every vehicle's topics as serialized CDR (``raw=True``) and logs the bytes
+unchanged on ROS 2 channels (``ros2msg`` schema, ``cdr`` encoding) of a
+``foxglove-sdk`` WebSocket server on 127.0.0.1:``view_port``. Sim time is
+the server's time (the SDK's ``Time`` capability), from the first vehicle's
+/clock. Parameters: ``view_port``, ``view_rate_hz``, ``full_rate``,
+``namespaces`` (comma-separated), all read at start-up.
+
+    ros2 run fuzzy_hover_control hover_view --ros-args -p namespaces:=quad1,quad2
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any, Optional
+
+from geometry_msgs.msg import PointStamped, PoseStamped, Vector3Stamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, String
+from tf2_msgs.msg import TFMessage
+
+from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
+from fuzzy_hover_control.mission import live_view
+from fuzzy_hover_control.mission.recorder import message_definition, type_name
+from quad_sim.ros import topics
+from quad_sim.ros.convert import stamp_to_ns
+from quad_sim.ros.inputs import subscribe_input
+from quad_sim.ros.params import ConfigError, SpecParameters
+from quad_sim.ros.runner import main_for
+
+_VOLATILE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=live_view.READER_DEPTH,
+                       reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+# the wind's publisher is latched: a transient-local reader gets the present wind at once
+_LATCHED_STREAM = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=live_view.READER_DEPTH,
+                             reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_LATCHED = topics.TF_STATIC_QOS  # tf2_ros's static broadcaster and robot_state_publisher's
+
+# (topic, type, kind, QoS; None: latched and plain writers, quad_sim.ros.inputs)
+VEHICLE_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
+    (topics.POSE, PoseStamped, live_view.STREAM, _VOLATILE),
+    (topics.ODOM, Odometry, live_view.STREAM, _VOLATILE),
+    (topics.ALTITUDE, Altitude, live_view.STREAM, _VOLATILE),
+    (topics.MOTOR_SPEEDS, MotorSpeeds, live_view.STREAM, _VOLATILE),
+    (topics.CONTROLLER_STATE, ControllerState, live_view.STREAM, _VOLATILE),
+    (topics.WIND, Vector3Stamped, live_view.STREAM, _LATCHED_STREAM),
+    (topics.ALTITUDE_SETPOINT, Float64, live_view.INPUT, None),
+    (topics.POSITION_SETPOINT, PointStamped, live_view.INPUT, None),
+    (topics.ROBOT_DESCRIPTION, String, live_view.LATCHED, _LATCHED),
+)
+SHARED_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
+    (topics.TF, TFMessage, live_view.STREAM, _VOLATILE),
+    (topics.TF_STATIC, TFMessage, live_view.LATCHED, _LATCHED),
+)
+
+
+def _listener(base: type, cache: live_view.LatchedCache) -> Any:
+    """The server's callbacks (``base`` is the SDK's ServerListener; they run on SDK
+    threads): a subscription is noted, and the node's timer sends the latched messages."""
+    lock = threading.Lock()
+
+    class Listener(base):  # the SDK's ServerListener, imported lazily
+        def on_subscribe(self, client, channel) -> None:
+            with lock:
+                cache.subscribed(channel.topic)
+
+        def take(self) -> list[tuple[str, bytes]]:
+            with lock:
+                return cache.due()
+
+    return Listener()
+
+
+class ViewNode(Node):
+    FAST_EXECUTOR = True  # a callback per sample of every stream: rclpy's EventsExecutor
+
+    def __init__(self) -> None:
+        super().__init__(live_view.VIEW_NODE_NAME)
+        problem = live_view.foxglove_missing()
+        if problem is not None:
+            raise ConfigError(problem)
+        import foxglove  # optional: only the view needs it (no apt package, no rosdep key)
+        from foxglove.websocket import Capability, ServerListener
+
+        params = SpecParameters(self, live_view.HOVER_VIEW)
+        self.settings: live_view.ViewSettings = params.values["view"]
+        rate = None if self.settings.full_rate else self.settings.view_rate_hz
+        self._rate = rate
+        self._cache = live_view.LatchedCache()
+        self._listener = _listener(ServerListener, self._cache)
+        self._fox = foxglove.Context()
+        try:  # first: a busy port starts nothing else
+            self.server: Any = foxglove.start_server(
+                name="fuzzy_hover_control hover_view", host=live_view.VIEW_HOST,
+                port=self.settings.view_port, capabilities=[Capability.Time],
+                server_listener=self._listener, supported_encodings=["cdr"],
+                context=self._fox, message_backlog_size=live_view.CLIENT_BACKLOG)
+        except RuntimeError as exc:
+            why = live_view.port_problem(self.settings.view_port) or str(exc)
+            raise ConfigError(f"{why}: choose another with -p view_port:=N") from None
+        self._clock_ns: Optional[int] = None
+        self._subs: list[Any] = []
+        self._channels: dict[str, Any] = {}
+        vehicles = self.settings.vehicles()
+        by_name = {type_name(t): t for _, t, _, _ in (*VEHICLE_TOPICS, *SHARED_TOPICS)}
+        qos = {}
+        for ns in vehicles:
+            qos.update({live_view.vehicle_topic(ns, n): q for n, _, _, q in VEHICLE_TOPICS})
+        qos.update({n: q for n, _, _, q in SHARED_TOPICS})
+        schemas: dict[str, Any] = {}
+        for relay in live_view.relays(vehicles,
+                                      [(n, type_name(t), k) for n, t, k, _ in VEHICLE_TOPICS],
+                                      [(n, type_name(t), k) for n, t, k, _ in SHARED_TOPICS]):
+            msg_type = by_name[relay.type_name]
+            if relay.type_name not in schemas:
+                schemas[relay.type_name] = foxglove.Schema(
+                    name=relay.type_name, encoding="ros2msg",
+                    data=message_definition(msg_type).encode())
+            channel = foxglove.Channel(relay.topic, schema=schemas[relay.type_name],
+                                       message_encoding="cdr", context=self._fox)
+            self._channels[relay.topic] = channel
+            self._relay(relay, msg_type, channel, qos[relay.topic])
+        clock_topic = live_view.vehicle_topic(vehicles[0], topics.CLOCK)
+        self._clock_gate = live_view.Decimator(rate)
+        self._subs.append(self.create_subscription(Clock, clock_topic, self._on_clock,
+                                                   topics.CLOCK_QOS))
+        self.create_timer(0.05, self._resend_latched)
+        self.get_logger().info(
+            f"serving {len(self._channels)} channels of {len(vehicles)} vehicle(s) on "
+            f"ws://{live_view.VIEW_HOST}:{self.server.port} (Foxglove WebSocket; "
+            f"{'every sample' if rate is None else f'streams at {rate:g} Hz'}; "
+            f"bound to {live_view.VIEW_HOST} only, no authentication)")
+
+    def _relay(self, relay: live_view.Relay, msg_type, channel, qos: Optional[QoSProfile]) -> None:
+        log = channel.log
+        if relay.kind == live_view.STREAM:
+            gate = live_view.Decimator(self._rate)
+
+            def callback(data: bytes) -> None:
+                if gate.due():
+                    log(data, log_time=self._clock_ns)
+        elif relay.kind == live_view.LATCHED:
+            keep = self._cache.keep
+
+            def callback(data: bytes) -> None:
+                keep(relay.topic, data)
+                log(data, log_time=self._clock_ns)
+        else:
+            def callback(data: bytes) -> None:
+                log(data, log_time=self._clock_ns)
+        if qos is None:
+            self._subs.extend(subscribe_input(self, msg_type, relay.topic, callback, raw=True))
+        else:
+            self._subs.append(self.create_subscription(msg_type, relay.topic, callback, qos,
+                                                       raw=True))
+
+    def _on_clock(self, msg: Clock) -> None:
+        self._clock_ns = stamp_to_ns(msg.clock)
+        if self._clock_gate.due():
+            self.server.broadcast_time(self._clock_ns)
+
+    def _resend_latched(self) -> None:
+        for topic, data in self._listener.take():
+            self._channels[topic].log(data, log_time=self._clock_ns)
+
+    def close(self) -> None:
+        server = getattr(self, "server", None)
+        if server is not None:
+            server.stop()
+            self.server = None
+
+
+main = main_for(ViewNode, live_view.VIEW_NODE_NAME)

@@ -1,0 +1,94 @@
+"""The live view's ROS-free core: channels, decimation, the latched cache, the port check."""
+
+from __future__ import annotations
+
+import socket
+
+import pytest
+
+from fuzzy_hover_control.mission import live_view
+from quad_sim import spec
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def test_a_500_hz_stream_is_relayed_at_the_view_rate():
+    clock = FakeClock()
+    gate = live_view.Decimator(60.0, clock)
+    sent = 0
+    for i in range(500):  # one second of a 500 Hz stream
+        clock.t = i / 500
+        sent += gate.due()
+    assert 55 <= sent <= 60  # each relayed sample at least 1/60 s after the last
+
+
+def test_a_slower_stream_is_relayed_whole_and_full_rate_relays_everything():
+    clock = FakeClock()
+    slow = live_view.Decimator(60.0, clock)
+    every = live_view.Decimator(None, clock)
+    sent_slow = sent_every = 0
+    for i in range(50):  # 50 Hz
+        clock.t = i / 50
+        sent_slow += slow.due()
+        sent_every += every.due()
+    assert sent_slow == sent_every == 50
+    with pytest.raises(ValueError):
+        live_view.Decimator(0.0)
+
+
+def test_latched_messages_are_sent_again_to_each_new_subscriber_one_per_vehicle():
+    cache = live_view.LatchedCache()
+    cache.keep("/tf_static", b"quad1 rotors")
+    cache.keep("/tf_static", b"quad2 rotors")
+    cache.keep("/tf_static", b"quad1 rotors")  # a sim's latched message again: kept once
+    cache.keep("/quad1/robot_description", b"<robot/>")
+    assert cache.due() == []  # nobody subscribed yet
+    cache.subscribed("/tf_static")
+    cache.subscribed("/pose")  # not latched: nothing kept
+    assert cache.due() == [("/tf_static", b"quad2 rotors"), ("/tf_static", b"quad1 rotors")]
+    assert cache.due() == []
+    for i in range(live_view.MAX_LATCHED + 5):
+        cache.keep("/x", bytes([i]))
+    cache.subscribed("/x")
+    assert len(cache.due()) == live_view.MAX_LATCHED
+
+
+def test_every_vehicle_gets_its_channels_and_the_shared_ones_come_once():
+    vehicle = [("pose", "geometry_msgs/msg/PoseStamped", live_view.STREAM),
+               ("/clock", "rosgraph_msgs/msg/Clock", live_view.STREAM)]
+    shared = [("/tf", "tf2_msgs/msg/TFMessage", live_view.STREAM)]
+    topics = [r.topic for r in live_view.relays(["quad1", "quad2"], vehicle, shared)]
+    assert topics == ["/quad1/pose", "/quad1/clock", "/quad2/pose", "/quad2/clock", "/tf"]
+    assert [r.topic for r in live_view.relays([""], vehicle, shared)] == ["/pose", "/clock", "/tf"]
+    with pytest.raises(ValueError):
+        live_view.relays([""], [("pose", "x/msg/Y", "sometimes")], [])
+
+
+def test_the_settings_are_checked_like_every_node_parameter():
+    assert live_view.ViewSettings().vehicles() == [""]
+    assert live_view.ViewSettings(namespaces="quad1, quad2").vehicles() == ["quad1", "quad2"]
+    for bad in ({"view_port": 0}, {"view_port": 70000}, {"view_rate_hz": 0.0},
+                {"namespaces": "quad1,quad1"}, {"namespaces": "1quad"}, {"namespaces": "a b"}):
+        with pytest.raises(ValueError):
+            live_view.ViewSettings(**bad)
+    built = live_view.HOVER_VIEW.build({"view_port": 9000, "mass_kg": 4.0})
+    assert built["view"].view_port == 9000
+    with pytest.raises(ValueError, match="view_prot"):
+        live_view.HOVER_VIEW.build({"view_prot": 9000})
+    assert spec.specs(live_view.ViewSettings)["view_rate_hz"][1].unit == "Hz"
+
+
+def test_a_busy_port_is_named_in_one_line():
+    with socket.socket() as s:
+        s.bind((live_view.VIEW_HOST, 0))
+        s.listen()
+        port = s.getsockname()[1]
+        problem = live_view.port_problem(port)
+    assert problem == f"port {port} on 127.0.0.1 is in use"
+    assert live_view.port_problem(port) is None

@@ -1,0 +1,197 @@
+"""hover_view seen by a Foxglove protocol client written by no one here.
+
+The client is Foxglove's own: ``@foxglove/ws-protocol`` (FoxgloveClient) over
+``ws``, decoding with ``@foxglove/rosmsg`` + ``@foxglove/rosmsg2-serialization``
+(test/foxglove_client/, pinned by its package-lock.json). It is installed
+from the npm registry at test time into a cache folder outside the
+repository (``${XDG_CACHE_HOME:-~/.cache}/fuzzy-hover/``), once per lock
+file; without node, npm or the registry the test fails saying which.
+
+The client offers both subprotocols, ``foxglove.sdk.v1`` (the SDK server's)
+and ``foxglove.websocket.v1`` (the npm client's own), subscribes to /tf,
+altitude and robot_description, and what it decodes is compared, stamp by
+stamp, with what a DDS subscriber of the same topics received.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import queue
+import shutil
+import socket
+import subprocess
+import threading
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.dds
+
+ROOT = Path(__file__).resolve().parent.parent
+CLIENT_DIR = ROOT / "test" / "foxglove_client"
+_INSTALL_TIMEOUT_S = 300
+
+
+def foxglove_client() -> Path:
+    """The folder holding client.js and its node_modules, installed once per lock file."""
+    node, npm = shutil.which("node"), shutil.which("npm")
+    if node is None or npm is None:
+        pytest.fail("the live view's protocol test needs node and npm (apt-get install nodejs npm)")
+    lock = (CLIENT_DIR / "package-lock.json").read_bytes()
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fuzzy-hover"
+    folder = cache / f"foxglove-client-{hashlib.sha256(lock).hexdigest()[:12]}"
+    done = folder / ".installed"
+    if not done.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in ("package.json", "package-lock.json"):
+            shutil.copy(CLIENT_DIR / name, folder / name)
+        try:
+            run = subprocess.run([npm, "ci", "--no-audit", "--no-fund", "--loglevel=error"],
+                                 cwd=folder, capture_output=True, text=True,
+                                 timeout=_INSTALL_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"npm ci of the Foxglove test client got no answer in {_INSTALL_TIMEOUT_S} s: "
+                        "is the npm registry reachable from here?")
+        if run.returncode != 0:
+            pytest.fail("npm could not install the Foxglove test client from the npm registry "
+                        f"(is it reachable?): {(run.stderr or run.stdout).strip()[-1500:]}")
+        done.touch()
+    shutil.copy(CLIENT_DIR / "client.js", folder / "client.js")
+    return folder
+
+
+class Client:
+    """client.js as a child process; its JSON lines gathered by a thread."""
+
+    def __init__(self, folder: Path, port: int, seconds: float, topics: list[str],
+                 env: dict[str, str] | None = None) -> None:
+        self.proc = subprocess.Popen(
+            ["node", str(folder / "client.js"), f"ws://127.0.0.1:{port}", str(seconds), *topics],
+            cwd=folder, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+            env={**os.environ, **(env or {})})
+        self.lines: queue.Queue = queue.Queue()
+        self.raw: list[str] = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.raw.append(line)
+            try:
+                self.lines.put(json.loads(line))
+            except json.JSONDecodeError:
+                pass  # node's own messages (a stack trace): kept in raw
+
+    def events(self) -> list[dict]:
+        out = []
+        while not self.lines.empty():
+            out.append(self.lines.get())
+        return out
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.proc.wait(timeout=10)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _ns(stamp) -> int:
+    return int(stamp["sec"]) * 10**9 + int(stamp["nanosec"])
+
+
+def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_yaml):
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+    from tf2_msgs.msg import TFMessage
+
+    from fuzzy_hover_control.mission.recorder import message_definition
+    from fuzzy_hover_control.nodes.view_node import SHARED_TOPICS, VEHICLE_TOPICS
+    from hover_msgs.msg import Altitude
+    from quad_sim.ros import topics
+    from quad_sim.ros.convert import stamp_to_ns
+
+    folder = foxglove_client()
+    altitude, tf, urdf, clock = {}, {}, [], []
+    node = ros.node
+    node.create_subscription(Altitude, "/altitude", lambda m: altitude.__setitem__(
+        stamp_to_ns(m.header.stamp), (m.altitude_m, m.vertical_velocity_m_s)), topics.STREAM_QOS)
+    node.create_subscription(TFMessage, "/tf", lambda m: tf.__setitem__(
+        stamp_to_ns(m.transforms[0].header.stamp), m.transforms[0]), topics.RECORD_QOS)
+    node.create_subscription(String, "/robot_description", lambda m: urdf.append(m.data),
+                             topics.RECORD_LATCHED_QOS)
+    node.create_subscription(Clock, "/clock", lambda m: clock.append(stamp_to_ns(m.clock)),
+                             topics.CLOCK_QOS)
+
+    port = free_port()
+    view = ros.start("hover_view", "-p", f"view_port:={port}")
+    # the view and this test read altitude and /tf before the sim starts
+    ros.spin_until(lambda: len(node.get_subscriptions_info_by_topic("/altitude")) >= 2
+                   and len(node.get_subscriptions_info_by_topic("/tf")) >= 2,
+                   30.0, "the view's readers of altitude and /tf")
+    ros.start("sim_node", params_file=hover_yaml)
+    ros.start("controller_node", params_file=hover_yaml)
+    ros.spin_until(lambda: len(altitude) > 100 and urdf, 60.0, "the sim's first samples")
+
+    client = Client(folder, port, 4.0, ["/tf", "/altitude", "/robot_description"])
+    try:
+        ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
+    finally:
+        client.stop()
+    ros.spin_for(0.5)  # the DDS side of the last relayed samples
+    events = client.events()
+    assert view.alive(), view.output()[-3000:]
+    assert events and events[-1]["event"] == "done", "".join(client.raw)[-3000:]
+
+    info = next(e for e in events if e["event"] == "serverInfo")
+    assert info["protocol"] == "foxglove.sdk.v1"
+    assert "time" in info["capabilities"]
+
+    channels = {c["topic"]: c for e in events if e["event"] == "advertise" for c in e["channels"]}
+    types = {f"/{name}" if not name.startswith("/") else name: t
+             for name, t, _, _ in (*VEHICLE_TOPICS, *SHARED_TOPICS)}
+    assert set(channels) == set(types)
+    assert {"/tf", "/tf_static", "/robot_description", "/pose", "/odom", "/altitude",
+            "/motor_speeds", "/wind", "/controller_state", "/altitude_setpoint",
+            "/position_setpoint"} <= set(channels)
+    for topic, c in channels.items():
+        assert (c["encoding"], c["schemaEncoding"]) == ("cdr", "ros2msg"), topic
+        assert c["schema"] == message_definition(types[topic]), topic  # the recorder's text
+    assert channels["/tf"]["schemaName"] == "tf2_msgs/msg/TFMessage"
+    assert channels["/tf"]["schema"].startswith("geometry_msgs/TransformStamped[] transforms")
+    assert "=" * 80 + "\nMSG: std_msgs/Header\n" in channels["/altitude"]["schema"]
+
+    messages = [e for e in events if e["event"] == "message"]
+    seen_alt = [m for m in messages if m["topic"] == "/altitude"]
+    seen_tf = [m for m in messages if m["topic"] == "/tf"]
+    seen_urdf = [m for m in messages if m["topic"] == "/robot_description"]
+    assert len(seen_alt) >= 20 and len(seen_tf) >= 20, (len(seen_alt), len(seen_tf))
+    for m in seen_alt:
+        stamp = _ns(m["msg"]["header"]["stamp"])
+        assert stamp in altitude, stamp
+        assert (m["msg"]["altitude_m"], m["msg"]["vertical_velocity_m_s"]) == altitude[stamp]
+    for m in seen_tf:
+        t = m["msg"]["transforms"][0]
+        want = tf[_ns(t["header"]["stamp"])]
+        assert (t["header"]["frame_id"], t["child_frame_id"]) == (want.header.frame_id,
+                                                                  want.child_frame_id)
+        tr, rot = want.transform.translation, want.transform.rotation
+        assert t["transform"]["translation"] == {"x": tr.x, "y": tr.y, "z": tr.z}
+        assert t["transform"]["rotation"] == {"x": rot.x, "y": rot.y, "z": rot.z, "w": rot.w}
+    # the URDF was latched before the client connected: it is sent on subscription
+    assert seen_urdf and all(m["msg"]["data"] == urdf[0] for m in seen_urdf)
+
+    # decimated: altitude at the view rate (60 Hz of wall time), not the sim's 500 Hz
+    stamps = sorted(_ns(m["msg"]["header"]["stamp"]) for m in seen_alt)
+    in_window = [s for s in altitude if stamps[0] <= s <= stamps[-1]]
+    assert len(seen_alt) * 4 < len(in_window), (len(seen_alt), len(in_window))
+    # sim time: the server's time is the sim's /clock, and messages carry it as their time
+    times = [int(e["time"]) for e in events if e["event"] == "time"]
+    assert times and all(t <= max(clock) for t in times)
+    assert all(int(m["timestamp"]) <= max(clock) for m in seen_alt[1:])
