@@ -51,7 +51,7 @@ NO_ROSDEP_KEY = {
 # tf2_msgs is one too: on the wheel set-up the workspace builds it from vendor/ (outside
 # src/, so `rosdep install --from-paths src --ignore-src` installs the install's own).
 ROS_MODULES = ("rclpy", "std_msgs", "std_srvs", "geometry_msgs", "nav_msgs", "sensor_msgs", "rosgraph_msgs",
-               "builtin_interfaces", "rcl_interfaces", "ament_index_python", "tf2_msgs",
+               "builtin_interfaces", "rcl_interfaces", "ament_index_python", "tf2_msgs", "visualization_msgs",
                *WORKSPACE_PACKAGES)
 
 

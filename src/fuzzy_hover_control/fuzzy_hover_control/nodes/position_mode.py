@@ -5,6 +5,7 @@ REP 145) of the sim, ``position_setpoint`` (geometry_msgs/PointStamped, frame
 ``world`` or empty, m) and ``altitude_setpoint`` (std_msgs/Float64: a new z),
 both reached by latched and plain publishers (:mod:`quad_sim.ros.inputs`),
 and RViz2's ``goal_pose`` and ``clicked_point`` (:mod:`.steering`);
+draws ``markers`` and ``path`` (:mod:`.visualization`);
 publishes on ``motor_speeds`` the four rotor speeds answering each stamp once
 its pose and its imu are both in, stamped with that stamp (the sim's lockstep
 matches by stamp), and ``controller_state`` with it (altitude fields: z; the
@@ -31,6 +32,7 @@ from quad_sim.ros.convert import imu_values, point_values, pose_values, stamp_to
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 
 from fuzzy_hover_control.nodes.steering import frame_problem, steer_position
+from fuzzy_hover_control.nodes.visualization import Drawing
 
 
 class PositionMode:
@@ -53,6 +55,7 @@ class PositionMode:
         subscribe_input(node, PointStamped, topics.POSITION_SETPOINT, self._on_setpoint)
         subscribe_input(node, Float64, topics.ALTITUDE_SETPOINT, self._on_altitude_setpoint)
         steer_position(node, lambda: self.sup, self._setpoint_log)
+        self.drawing = Drawing(node, self._drawn_state)
         self._watchdog: Any = None
         self._start_watchdog()
         self._log_settings()
@@ -123,6 +126,12 @@ class PositionMode:
         if problem is None:
             problem = self.sup.set_setpoint(point_values(msg))
         self._setpoint_log(problem)
+
+    def _drawn_state(self) -> tuple[tuple[float, float, float], Optional[float], str]:
+        """(setpoint flown now [m], its yaw [rad], mode) for the markers."""
+        last = self.sup.last_sample
+        setpoint = self.sup.setpoint if last is None else self.sup.setpoint_at(last.t_s)
+        return setpoint.position_enu_m, setpoint.yaw_rad, self.sup.mode
 
     def _on_altitude_setpoint(self, msg: Float64) -> None:
         self._setpoint_log(self.sup.set_altitude_setpoint(msg.data))

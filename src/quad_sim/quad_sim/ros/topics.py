@@ -84,6 +84,12 @@ CONTROLLER_STATE = "controller_state"    # hover_msgs/ControllerState
 # "world" or empty), with quad_sim.ros.inputs.subscribe_input like the setpoints above
 GOAL_POSE = "goal_pose"
 CLICKED_POINT = "clicked_point"
+# What the mission means, drawn by controller_node (quad_sim.scene) at scene.DRAW_RATE_HZ of
+# sim time: visualization_msgs/MarkerArray (setpoint, wind at the vehicle, the controller's
+# mode) and nav_msgs/Path (the flown trail, bounded), frame "world". VIZ_QOS (reliable,
+# volatile) is matched by RViz2's displays (reliable or best effort) and Foxglove.
+MARKERS = "markers"
+PATH = "path"
 # std_msgs/UInt64, hover_record -> sim_node: how many pose samples of this vehicle the
 # recorder has written, every RECORD_PROGRESS_EVERY of them. In lockstep with
 # start_recorders the sim holds its next sample while it has published
@@ -118,3 +124,6 @@ TF_STATIC_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                            reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 ROBOT_DESCRIPTION_QOS = TF_STATIC_QOS
+VIZ_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)

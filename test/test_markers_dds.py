@@ -1,0 +1,94 @@
+"""markers and path over DDS: what controller_node draws, in sim time.
+
+A sim_node in lockstep (sim time starts at 0, far from the wall clock) and a
+position-mode controller_node, in the test's own ROS domain (localhost); the
+test plays the disturbance node (a 3 m/s wind from the west) and reads
+markers, path and odom. Every wait is on a condition, never a fixed sleep.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import yaml
+from geometry_msgs.msg import Vector3Stamped
+from nav_msgs.msg import Odometry, Path
+from visualization_msgs.msg import Marker, MarkerArray
+
+from quad_sim import scene
+from quad_sim.ros import topics
+from quad_sim.ros.convert import stamp_to_ns
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+SETPOINT = (0.0, 0.0, 5.0)
+WIND = (3.0, 0.0, 0.0)
+SIM_SECONDS = 3.0
+
+
+def params(ros, node: str, **values) -> str:
+    path = ros.tmp_path / f"{node}-markers.yaml"
+    path.write_text(yaml.safe_dump({node: {"ros__parameters": values}}))
+    return str(path)
+
+
+def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros, hover_yaml):
+    x, y, z = SETPOINT
+    markers: list[MarkerArray] = []
+    paths: list[Path] = []
+    odom_stamps: set[int] = set()
+    ros.node.create_subscription(MarkerArray, topics.MARKERS, markers.append, topics.VIZ_QOS)
+    ros.node.create_subscription(Path, topics.PATH, paths.append, topics.VIZ_QOS)
+    ros.node.create_subscription(Odometry, topics.ODOM,
+                                 lambda m: odom_stamps.add(stamp_to_ns(m.header.stamp)),
+                                 topics.STREAM_QOS)
+    wind = ros.node.create_publisher(Vector3Stamped, topics.WIND, topics.WIND_PUB_QOS)
+    ros.start("sim_node", "--params-file",
+              params(ros, "sim_node", time_mode="lockstep", initial_x_m=x, initial_y_m=y,
+                     initial_z_m=z, wind_timeout_s=60.0, stats_period_s=0.0),
+              params_file=hover_yaml)
+    ctrl = ros.start("controller_node", "--params-file",
+                     params(ros, "controller_node", hold="position", target_x_m=x, target_y_m=y,
+                            target_altitude_m=z, altitude_timeout_s=0.5),
+                     params_file=hover_yaml)
+    ros.spin_until(lambda: wind.get_subscription_count() >= 2, 30.0,
+                   "the sim and the controller reading wind")
+    msg = Vector3Stamped()
+    msg.header.frame_id = topics.WORLD_FRAME
+    msg.vector.x, msg.vector.y, msg.vector.z = WIND
+    wind.publish(msg)
+
+    def drawn_for(seconds: float) -> bool:
+        stamps = [stamp_to_ns(a.markers[0].header.stamp) for a in markers if a.markers]
+        return bool(stamps) and (stamps[-1] - stamps[0]) * 1e-9 >= seconds and bool(paths)
+    ros.spin_until(lambda: drawn_for(SIM_SECONDS), 120.0, f"{SIM_SECONDS} s of sim time drawn")
+    assert ctrl.alive()
+
+    # sim time: lockstep starts at 0, and every drawing carries the stamp of an odom sample
+    stamps = [stamp_to_ns(a.markers[0].header.stamp) for a in markers]
+    assert stamps == sorted(stamps) and stamps[-1] < 3600 * 10**9
+    assert all(s in odom_stamps for s in stamps)
+    span_s = (stamps[-1] - stamps[0]) * 1e-9
+    assert len(stamps) - 1 == pytest.approx(span_s * scene.DRAW_RATE_HZ, abs=1)
+
+    last = {m.ns: m for m in markers[-1].markers}
+    assert set(last) == {"setpoint", "setpoint_yaw", "wind", "mode"}
+    assert all(m.header.frame_id == "world" and m.action == Marker.ADD for m in last.values())
+    sp = last["setpoint"]
+    assert sp.type == Marker.SPHERE
+    assert (sp.pose.position.x, sp.pose.position.y, sp.pose.position.z) == SETPOINT
+    arrow = last["wind"]
+    assert arrow.type == Marker.ARROW
+    tail, head = ((p.x, p.y, p.z) for p in arrow.points)
+    assert [h - t for h, t in zip(head, tail)] == pytest.approx([scene.WIND_ARROW_S * w for w in WIND])
+    assert (arrow.color.r, arrow.color.g, arrow.color.b) == pytest.approx(scene.ORANGE[:3])  # a gust
+    assert last["mode"].text == "control"
+    assert math.dist(tail, SETPOINT) < 0.5     # drawn at the vehicle, held near its setpoint
+
+    path = paths[-1]
+    assert path.header.frame_id == "world" and stamp_to_ns(path.header.stamp) in odom_stamps
+    trail = [stamp_to_ns(p.header.stamp) for p in path.poses]
+    assert 2 <= len(trail) <= scene.TRAIL_POINTS
+    assert all(b - a == pytest.approx(1e9 / scene.TRAIL_RATE_HZ, abs=2e7) for a, b in zip(trail, trail[1:]))
+    assert trail[-1] <= stamp_to_ns(path.header.stamp)
