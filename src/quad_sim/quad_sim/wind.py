@@ -381,7 +381,7 @@ def make_gust(speed_m_s: float, duration_s: float, shape: str = "constant",
     direction_enu : sequence of 3 float
         Direction of the wind, ENU, any length (normalised): the wind is
         ``speed_m_s`` times the unit vector. ``(0, 0, 0)``, the default (what
-        an old request gives), is vertical, exactly the old gust; so is
+        a request without a direction gives), is vertical, the paper's gust; so is
         ``(0, 0, c)`` for c > 0. Non-finite entries are refused.
 
     Returns

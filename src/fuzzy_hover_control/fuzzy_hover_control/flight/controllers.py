@@ -343,8 +343,7 @@ def loop_shaping_gains(crossover_rad_s: float, phase_margin_deg: float,
 #: headless.fly on the full QuadSim (drag, ground, rotor limits 700..1000
 #: rad/s) at 500 Hz: wc = 0.6436 rad/s, PM = 65.62 deg, i.e. kp = 7.58
 #: rad/s/m, kd = 26.0 rad/s/(m/s); rise 5.805 s, settling 13.90 s, overshoot
-#: 2.6 %. (The earlier fit on a drag-free 1-D plant, wc = 0.655, PM = 68.2,
-#: gives rise 6.48 s / settling 9.84 s on QuadSim.)
+#: 2.6 % (a fit on a simpler plant does not carry over: docs/baselines.md).
 LOOP_SHAPING_DESIGN = {"crossover_rad_s": 0.6436, "phase_margin_deg": 65.62}
 PD_PRESETS = {
     # Corke RTB 9.x sl_quadrotor altitude loop: w = sat(w0 + 40 e - 40 hdot).

@@ -49,11 +49,10 @@ def holds_position(kind: str) -> bool:
 def sim_parameters(kind: str) -> dict[str, Any]:
     """sim_node's part of a run of ``kind``: the imu only when the controller flies on it.
 
-    An imu sample costs the sim about 30 us a step on the development machine
-    (22 us of it the publish, whose three float64[9] covariances make it twice
-    a pose's; 5 us the specific force), +2 to 3 % of a core at 500 Hz: the
-    paper's altitude missions, whose controller never reads it, keep the cost
-    they had (README "Position mode")."""
+    An imu sample costs the sim about twice a pose's publish (its three float64[9]
+    covariances) plus the specific force, a few % of a core at 500 Hz (bench/README.md, "imu"):
+    the paper's altitude missions, whose controller never reads it, do without it
+    (README "Position mode")."""
     return {"publish_imu": holds_position(kind)}
 
 

@@ -29,7 +29,7 @@ differentiate the altitude at 500 Hz through a 10 Hz first-order filter;
 white noise of std s then gives a rate estimate with a std of about
 60 s^-1 x s: ~0.3 m/s at 5 mm, ~1.2 m/s at 2 cm. The latter drives any
 useful D slope (100-300 rad/s per m/s) into the rotor limits at every
-sample, so the old 0..2 cm range tested the rate filter, not the sets.
+sample, so a 0..2 cm range would test the rate filter, not the sets.
 
 Every controller flies the same draws (common random numbers, the same noise
 sequence) with :func:`.fleet.simulate`. Per draw: settling time (2 % band,

@@ -40,7 +40,7 @@ class Tuner:
     """Differential evolution over :data:`SPACE` with a JSON checkpoint after
     every generation. ``run()`` continues from the checkpoint if ``resume``."""
 
-    VERSION = 4   # 3: the base structure; 4: our own DE loop (mission.evolution)
+    VERSION = 4   # checkpoint format, part of its config: another version is refused (load)
 
     def __init__(self, scenarios: Sequence[Scenario], settings: TuneSettings = TuneSettings(),
                  quad: Optional[QuadParams] = None, weights: CostWeights = CostWeights(),
