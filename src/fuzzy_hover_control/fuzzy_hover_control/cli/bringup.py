@@ -33,7 +33,7 @@ from typing import Any, Optional
 
 from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
 from fuzzy_hover_control.flight.position import POSITION_CONTROLLER_KINDS
-from fuzzy_hover_control.mission import arguments, live_view, position_mission
+from fuzzy_hover_control.mission import arguments, position_mission
 from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
 from fuzzy_hover_control.mission.params_file import dump as params_file_text
 from fuzzy_hover_control.mission.params_file import find_config_dir
@@ -55,8 +55,7 @@ EXIT_INTERRUPTED = 130
 # the sim then holds t = 0 until the controller answers its first sample.
 _NODES = ("disturbance_node", "controller_node", "sim_node")
 _PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
-               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control",
-               "hover_view": "fuzzy_hover_control"}
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
@@ -97,19 +96,13 @@ RULES = (
                        lambda a, argv: f"--headless flies one vehicle in this process: not with "
                        f"{'--vehicles N > 1' if a.vehicles > 1 else '--namespace'}"
                        if a.headless and (a.vehicles > 1 or a.namespace) else None),
-    arguments.Together("--view serves the DDS topics: not with --headless",
-                       lambda a, argv: "--view serves the DDS topics: not with --headless"
-                       if a.view and a.headless else None),
-    arguments.Together("--view-port needs --view",
-                       lambda a, argv: "--view-port needs --view"
-                       if arguments.given(argv, "--view-port") and not a.view else None),
 )
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="hover_bringup", description=(__doc__ or "").split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog=(__doc__ or "").partition("Examples::")[2])  # python -OO: no docstrings
+                                 epilog=(__doc__ or "").partition("Examples::")[2])  # -OO: no __doc__
     ap.add_argument("--scenario", default="hover_8m_gust",
                     type=arguments.text("a name in config/scenarios/ or a path to a scenario YAML"),
                     help="name in config/scenarios/ or a path (default: %(default)s)")
@@ -145,27 +138,12 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--out", type=arguments.writable_dir,
                     help="output folder (default: runs/<scenario>-<time>)")
     ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
-    ap.add_argument("--view", action="store_true",
-                    help="start hover_view beside the mission: the topics live in Foxglove "
-                         "(ws://127.0.0.1:PORT)")
-    ap.add_argument("--view-port", type=arguments.int_in(1, 65535),
-                    default=live_view.ViewSettings().view_port,
-                    help="TCP port of the view on 127.0.0.1 (default: %(default)s)")
     args = ap.parse_args(argv)
     arguments.check_together(ap, args, sys.argv[1:] if argv is None else argv, RULES)
     return args
 
 
 _STOP = None  # set by main(): SIGINT/SIGTERM request a stop, checked between callbacks
-
-
-def _check_view(port: int) -> None:
-    """--view: the SDK and a free port, before anything starts."""
-    problem = live_view.foxglove_missing()
-    if problem is None and (busy := live_view.port_problem(port)) is not None:
-        problem = f"{busy}: choose another with --view-port N"
-    if problem is not None:
-        raise BadStart(f"[hover_bringup] error: {problem}")
 
 
 def _check_stop() -> None:
@@ -430,10 +408,6 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
     from quad_sim.ros import topics
     readers = 1  # of each stream before the sim starts: the monitor, and the recorder if any
     try:
-        if args.view:  # a reader like any other, never waited for (mission/live_view.py)
-            group.start("hover_view", [find_executable("hover_view") or "hover_view", "--ros-args",
-                                       "-p", f"view_port:={args.view_port}",
-                                       "-p", f"namespaces:={','.join(namespaces)}"], env, echo=echo)
         if mcap is not None:
             cmd = [find_executable("hover_record") or "hover_record", str(mcap),
                    "--until-s", str(scenario.duration_s), "--namespaces", *namespaces]
@@ -736,8 +710,6 @@ def main(argv: Optional[list[str]] = None) -> int:
         check_node_parameters(params_file, args.controller_params)
         out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
         check_out_dir(out_dir)
-        if args.view:
-            _check_view(args.view_port)
         locks = _claim(args, scenario, namespaces)
     except BadStart as exc:
         print(exc.line, file=sys.stderr)
