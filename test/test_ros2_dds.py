@@ -371,9 +371,14 @@ def test_node_list_and_info(graph):
     info = info_out.stdout
     assert info.startswith("/controller_node\n  Subscribers:\n    /altitude: hover_msgs/msg/Altitude\n"
                            "    /altitude_setpoint: std_msgs/msg/Float64\n"
-                           "    /clock: rosgraph_msgs/msg/Clock\n  Publishers:\n"
+                           "    /clicked_point: geometry_msgs/msg/PointStamped\n"
+                           "    /clock: rosgraph_msgs/msg/Clock\n"
+                           "    /goal_pose: geometry_msgs/msg/PoseStamped\n"
+                           "    /odom: nav_msgs/msg/Odometry\n"
+                           "    /wind: geometry_msgs/msg/Vector3Stamped\n  Publishers:\n"
                            "    /controller_state: hover_msgs/msg/ControllerState\n"
-                           "    /motor_speeds: hover_msgs/msg/MotorSpeeds\n")
+                           "    /markers: visualization_msgs/msg/MarkerArray\n"
+                           "    /motor_speeds: hover_msgs/msg/MotorSpeeds\n"), info
     assert "  Service Servers:\n    /controller_node/describe_parameters: " in info
     assert info.endswith("  Service Clients:\n\n  Action Servers:\n\n  Action Clients:\n\n")
     assert (out.returncode, out.stderr) == (1, "Unable to find node '/nope'\n")
