@@ -16,7 +16,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', sorted(glob.glob(os.path.join(config_dir, '*.yaml')))),
+        ('share/' + package_name + '/config',
+         sorted(glob.glob(os.path.join(config_dir, '*.yaml')) + glob.glob(os.path.join(config_dir, '*.rviz')))),
         ('share/' + package_name + '/config/scenarios',
          sorted(glob.glob(os.path.join(config_dir, 'scenarios', '*.yaml')))),
     ],

@@ -40,6 +40,7 @@ from fuzzy_hover_control.mission.params_file import find_config_dir
 from fuzzy_hover_control.mission import position_ros
 from fuzzy_hover_control.mission.processes import ProcessGroup, write_line
 from fuzzy_hover_control.mission.report import table
+from fuzzy_hover_control.mission.rviz import NOT_INSTALLED, rviz_command
 from fuzzy_hover_control.mission.scenario import Scenario
 from fuzzy_hover_control.mission.start_checks import (EXIT_BAD_START, BadStart,
                                                       check_node_parameters, check_out_dir,
@@ -91,6 +92,9 @@ RULES = (
                        "fly in quad1..quadN)",
                        lambda a, argv: "--namespace and --vehicles N > 1 exclude each other"
                        if a.namespace and a.vehicles > 1 else None),
+    arguments.Together("--rviz shows the DDS topics: not with --headless",
+                       lambda a, argv: "--rviz shows the DDS topics: not with --headless"
+                       if a.rviz and a.headless else None),
     arguments.Together("--headless flies one vehicle in this process: not with --vehicles N > 1 "
                        "or --namespace",
                        lambda a, argv: f"--headless flies one vehicle in this process: not with "
@@ -138,6 +142,9 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--out", type=arguments.writable_dir,
                     help="output folder (default: runs/<scenario>-<time>)")
     ap.add_argument("--quiet", action="store_true", help="forward only warnings and errors of the nodes")
+    ap.add_argument("--rviz", action="store_true",
+                    help="start rviz2 -d config/hover.rviz beside the mission where rviz2 is "
+                         "installed (a stock install); elsewhere one line, and the mission flies on")
     args = ap.parse_args(argv)
     arguments.check_together(ap, args, sys.argv[1:] if argv is None else argv, RULES)
     return args
@@ -433,6 +440,9 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
                 group.start(f"{ns + '/' if ns else ''}{node}", cmd, env, echo=echo)
             if node == "controller_node":
                 _wait_for_readers(executor, monitor, group, readers)
+        rviz = getattr(args, "rviz_command", None)  # set by main() with --rviz
+        if rviz is not None:  # closing RViz2 ends it, not the mission
+            group.start("rviz2", rviz, env, echo=lambda line: False, may_finish=True)
         if not args.lockstep:
             _release_sims(executor, monitor, group)
     except _ChildExited as exc:
@@ -720,6 +730,9 @@ def main(argv: Optional[list[str]] = None) -> int:
     kinds = list(CONTROLLER_KINDS) if args.controller == "all" else [args.controller]
     for note in notes:
         say(note)
+    args.rviz_command = rviz_command(config) if args.rviz else None
+    if args.rviz and args.rviz_command is None:
+        say(NOT_INSTALLED)
     say(f"scenario {scenario.name}: {scenario.description}; output in {out_dir}")
     if position_mission.is_position_run(scenario, args.controller):
         return _fly_position(args, scenario, quad, gains, out_dir, params_file, namespaces, locks)
