@@ -107,7 +107,6 @@ def _ns(stamp) -> int:
 
 
 def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_yaml):
-    from rosgraph_msgs.msg import Clock
     from std_msgs.msg import String
     from tf2_msgs.msg import TFMessage
 
@@ -118,7 +117,7 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
     from quad_sim.ros.convert import stamp_to_ns
 
     folder = foxglove_client()
-    altitude, tf, urdf, clock = {}, {}, [], []
+    altitude, tf, urdf = {}, {}, []
     node = ros.node
     node.create_subscription(Altitude, "/altitude", lambda m: altitude.__setitem__(
         stamp_to_ns(m.header.stamp), (m.altitude_m, m.vertical_velocity_m_s)), topics.STREAM_QOS)
@@ -126,8 +125,6 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
         stamp_to_ns(m.transforms[0].header.stamp), m.transforms[0]), topics.RECORD_QOS)
     node.create_subscription(String, "/robot_description", lambda m: urdf.append(m.data),
                              topics.RECORD_LATCHED_QOS)
-    node.create_subscription(Clock, "/clock", lambda m: clock.append(stamp_to_ns(m.clock)),
-                             topics.CLOCK_QOS)
 
     port = free_port()
     view = ros.start("hover_view", "-p", f"view_port:={port}")
@@ -144,8 +141,12 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
         ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
     finally:
         client.stop()
-    ros.spin_for(0.5)  # the DDS side of the last relayed samples
     events = client.events()
+    relayed = [_ns(e["msg"]["header"]["stamp"]) for e in events
+               if e["event"] == "message" and e["topic"] == "/altitude"]
+    # this reader may lag the view on a busy machine: wait until it has what the view relayed
+    ros.spin_until(lambda: not relayed or max(altitude, default=-1) >= max(relayed), 60.0,
+                   "the DDS reader to catch up with the view")
     assert view.alive(), view.output()[-3000:]
     assert events and events[-1]["event"] == "done", "".join(client.raw)[-3000:]
 
@@ -192,6 +193,80 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
     in_window = [s for s in altitude if stamps[0] <= s <= stamps[-1]]
     assert len(seen_alt) * 4 < len(in_window), (len(seen_alt), len(in_window))
     # sim time: the server's time is the sim's /clock, and messages carry it as their time
+    end = max(altitude)
     times = [int(e["time"]) for e in events if e["event"] == "time"]
-    assert times and all(t <= max(clock) for t in times)
-    assert all(int(m["timestamp"]) <= max(clock) for m in seen_alt[1:])
+    assert times and all(0 < t <= end for t in times)
+    assert all(0 < int(m["timestamp"]) <= end for m in seen_alt)
+
+
+@pytest.mark.ros
+def test_the_sim_knows_the_views_node_name():
+    """The sim counts no reader of this name as a recorder (start_recorders)."""
+    from fuzzy_hover_control.mission import live_view
+    from quad_sim.ros import topics
+
+    assert topics.VIEW_NODE == live_view.VIEW_NODE_NAME == live_view.HOVER_VIEW.name
+
+
+def test_hover_bringup_view_serves_the_mission_while_it_flies(ros, tmp_path):
+    """--view beside --record in real time: a client gets the altitude while the mission
+    flies, and the recording still holds every sample from t = 0 (the view is no recorder)."""
+    from fuzzy_hover_control.mission.recorder import read_messages
+
+    folder = foxglove_client()
+    port = free_port()
+    out_dir = tmp_path / "run"
+    bringup = subprocess.Popen(["hover_bringup", "--scenario", "step_1m", "--duration", "4", "--view",
+                                "--view-port", str(port), "--record", "--out", str(out_dir)],
+                               env=ros.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[str] = []
+    serving = threading.Event()
+
+    def read() -> None:
+        assert bringup.stdout is not None
+        for line in bringup.stdout:
+            lines.append(line)
+            if "[hover_bringup] flying" in line:
+                serving.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    client = None
+    try:
+        assert serving.wait(120), "".join(lines)[-3000:]
+        client = Client(folder, port, 3.0, ["/altitude", "/robot_description"])
+        assert client.proc.wait(60) == 0, "".join(client.raw)[-3000:]
+        assert bringup.wait(180) == 0, "".join(lines)[-3000:]
+    finally:
+        if client is not None:
+            client.stop()
+        if bringup.poll() is None:
+            bringup.kill()
+            bringup.wait(10)
+    messages = [e for e in client.events() if e["event"] == "message"]
+    altitude = [m for m in messages if m["topic"] == "/altitude"]
+    assert len(altitude) >= 20, "".join(client.raw)[-3000:]
+    assert [m for m in messages if m["topic"] == "/robot_description"]
+    assert any("[hover_view]" in line and f"ws://127.0.0.1:{port}" in line for line in lines)
+    recorded = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+                for _, m in read_messages(out_dir / "run-fuzzy_pd.mcap", ["/altitude"])}
+    assert set(range(0, 4 * 10**9 + 1, 2 * 10**6)) <= recorded  # every 500 Hz sample from t = 0
+
+
+def test_a_busy_view_port_is_one_line_and_nothing_starts(ros, tmp_path):
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        run = subprocess.run(["hover_bringup", "--view", "--view-port", str(port),
+                              "--out", str(tmp_path / "run")],
+                             env=ros.env, capture_output=True, text=True, timeout=60)
+        view = ros.start("hover_view", "-p", f"view_port:={port}")
+        status = view.wait(60)
+    assert run.returncode == 2
+    assert run.stderr == (f"[hover_bringup] error: port {port} on 127.0.0.1 is in use: choose "
+                          "another with --view-port N\n")
+    assert "[sim_node]" not in run.stdout and "flying" not in run.stdout
+    assert status == 2
+    assert view.output().strip().splitlines() == [
+        f"[hover_view] configuration error: port {port} on 127.0.0.1 is in use: choose another "
+        "with -p view_port:=N"]

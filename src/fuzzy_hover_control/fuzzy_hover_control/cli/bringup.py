@@ -33,7 +33,7 @@ from typing import Any, Optional
 
 from fuzzy_hover_control.flight.controllers import CONTROLLER_KINDS, make_controller
 from fuzzy_hover_control.flight.position import POSITION_CONTROLLER_KINDS
-from fuzzy_hover_control.mission import arguments, position_mission
+from fuzzy_hover_control.mission import arguments, live_view, position_mission
 from fuzzy_hover_control.mission.headless import Trace, evaluate, fly
 from fuzzy_hover_control.mission.params_file import dump as params_file_text
 from fuzzy_hover_control.mission.params_file import find_config_dir
@@ -56,7 +56,8 @@ EXIT_INTERRUPTED = 130
 # the sim then holds t = 0 until the controller answers its first sample.
 _NODES = ("disturbance_node", "controller_node", "sim_node")
 _PACKAGE_OF = {"disturbance_node": "quad_sim", "sim_node": "quad_sim",
-               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control"}
+               "controller_node": "fuzzy_hover_control", "hover_record": "fuzzy_hover_control",
+               "hover_view": "fuzzy_hover_control"}
 _START_TIMEOUT_S = 30.0  # wall time for the nodes to come up and the first sample [s]
 _LOCKSTEP_WATCHDOG_S = 3.0  # controller's altitude timeout in lockstep, wall time [s]
 _RECORDER_DRAIN_S = 60.0  # wall time the recorder gets to catch up after the end [s]
@@ -100,6 +101,12 @@ RULES = (
                        lambda a, argv: f"--headless flies one vehicle in this process: not with "
                        f"{'--vehicles N > 1' if a.vehicles > 1 else '--namespace'}"
                        if a.headless and (a.vehicles > 1 or a.namespace) else None),
+    arguments.Together("--view serves the DDS topics: not with --headless",
+                       lambda a, argv: "--view serves the DDS topics: not with --headless"
+                       if a.view and a.headless else None),
+    arguments.Together("--view-port needs --view",
+                       lambda a, argv: "--view-port needs --view"
+                       if arguments.given(argv, "--view-port") and not a.view else None),
 )
 
 
@@ -145,12 +152,27 @@ def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
     ap.add_argument("--rviz", action="store_true",
                     help="start rviz2 -d config/hover.rviz beside the mission where rviz2 is "
                          "installed (a stock install); elsewhere one line, and the mission flies on")
+    ap.add_argument("--view", action="store_true",
+                    help="start hover_view beside the mission: the topics live in Foxglove "
+                         "(ws://127.0.0.1:PORT)")
+    ap.add_argument("--view-port", type=arguments.int_in(1, 65535),
+                    default=live_view.ViewSettings().view_port,
+                    help="TCP port of the view on 127.0.0.1 (default: %(default)s)")
     args = ap.parse_args(argv)
     arguments.check_together(ap, args, sys.argv[1:] if argv is None else argv, RULES)
     return args
 
 
 _STOP = None  # set by main(): SIGINT/SIGTERM request a stop, checked between callbacks
+
+
+def _check_view(port: int) -> None:
+    """--view: the SDK and a free port, before anything starts."""
+    problem = live_view.foxglove_missing()
+    if problem is None and (busy := live_view.port_problem(port)) is not None:
+        problem = f"{busy}: choose another with --view-port N"
+    if problem is not None:
+        raise BadStart(f"[hover_bringup] error: {problem}")
 
 
 def _check_stop() -> None:
@@ -423,7 +445,14 @@ def _start_and_follow(executor, monitor, group, scenario, kind, args, params_fil
             windy = scenario.gust is not None or scenario.turbulence is not None
             cmd += ["--until-wind"] if args.lockstep and windy else []
             group.start("hover_record", cmd, env, echo=echo, may_finish=True)
-            readers = 2
+            readers += 1
+        if args.view:  # waited for before the sim starts, so it shows the run from t = 0 (after
+            # the recorder: children[0] is the recorder)
+            group.start("hover_view", [find_executable("hover_view") or "hover_view", "--ros-args",
+                                       "-p", f"view_port:={args.view_port}"]
+                        + (["-p", f"namespaces:={','.join(namespaces)}"] if any(namespaces) else []),
+                        env, echo=echo)
+            readers += 1
         for node in _NODES:
             for ns in namespaces:
                 exe = find_executable(node)
@@ -720,6 +749,8 @@ def main(argv: Optional[list[str]] = None) -> int:
         check_node_parameters(params_file, args.controller_params)
         out_dir = args.out or Path("runs") / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
         check_out_dir(out_dir)
+        if args.view:
+            _check_view(args.view_port)
         locks = _claim(args, scenario, namespaces)
     except BadStart as exc:
         print(exc.line, file=sys.stderr)

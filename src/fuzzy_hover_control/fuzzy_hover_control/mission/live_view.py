@@ -47,7 +47,7 @@ from quad_sim.spec import NodeSpec, param, validate
 from quad_sim.vehicle import QuadParams
 
 VIEW_HOST = "127.0.0.1"  # never another interface: the server has no authentication
-VIEW_NODE_NAME = "hover_view"
+VIEW_NODE_NAME = "hover_view"  # quad_sim.ros.topics.VIEW_NODE: the sim never waits for it
 # Messages queued per client in the server before the oldest is dropped: about
 # 0.1 s of every channel of a four-vehicle fleet at 60 Hz.
 CLIENT_BACKLOG = 256

@@ -22,6 +22,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, String
 from tf2_msgs.msg import TFMessage
 
@@ -46,6 +47,7 @@ _LATCHED = topics.TF_STATIC_QOS  # tf2_ros's static broadcaster and robot_state_
 VEHICLE_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
     (topics.POSE, PoseStamped, live_view.STREAM, _VOLATILE),
     (topics.ODOM, Odometry, live_view.STREAM, _VOLATILE),
+    (topics.IMU, Imu, live_view.STREAM, _VOLATILE),
     (topics.ALTITUDE, Altitude, live_view.STREAM, _VOLATILE),
     (topics.MOTOR_SPEEDS, MotorSpeeds, live_view.STREAM, _VOLATILE),
     (topics.CONTROLLER_STATE, ControllerState, live_view.STREAM, _VOLATILE),
