@@ -17,7 +17,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config',
-         sorted(glob.glob(os.path.join(config_dir, '*.yaml')) + glob.glob(os.path.join(config_dir, '*.rviz')))),
+         sorted(glob.glob(os.path.join(config_dir, '*.yaml'))
+                + glob.glob(os.path.join(config_dir, '*.rviz')))),
         ('share/' + package_name + '/config/scenarios',
          sorted(glob.glob(os.path.join(config_dir, 'scenarios', '*.yaml')))),
     ],
