@@ -136,7 +136,7 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
     ros.start("controller_node", params_file=hover_yaml)
     ros.spin_until(lambda: len(altitude) > 100 and urdf, 60.0, "the sim's first samples")
 
-    client = Client(folder, port, 4.0, ["/tf", "/altitude", "/robot_description"])
+    client = Client(folder, port, 4.0, ["/tf", "/altitude", "/robot_description", "/markers"])
     try:
         ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
     finally:
@@ -160,7 +160,8 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
     assert set(channels) == set(types)
     assert {"/tf", "/tf_static", "/robot_description", "/pose", "/odom", "/altitude",
             "/motor_speeds", "/wind", "/controller_state", "/altitude_setpoint",
-            "/position_setpoint"} <= set(channels)
+            "/position_setpoint", "/goal_pose", "/clicked_point", "/markers", "/path",
+            "/imu"} <= set(channels)
     for topic, c in channels.items():
         assert (c["encoding"], c["schemaEncoding"]) == ("cdr", "ros2msg"), topic
         assert c["schema"] == message_definition(types[topic]), topic  # the recorder's text
@@ -185,6 +186,9 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
         tr, rot = want.transform.translation, want.transform.rotation
         assert t["transform"]["translation"] == {"x": tr.x, "y": tr.y, "z": tr.z}
         assert t["transform"]["rotation"] == {"x": rot.x, "y": rot.y, "z": rot.z, "w": rot.w}
+    # the controller's drawing decodes too (visualization_msgs/MarkerArray and its 11 nested types)
+    markers = [m for m in messages if m["topic"] == "/markers"]
+    assert markers and all(m["msg"]["markers"] for m in markers)
     # the URDF was latched before the client connected: it is sent on subscription
     assert seen_urdf and all(m["msg"]["data"] == urdf[0] for m in seen_urdf)
 

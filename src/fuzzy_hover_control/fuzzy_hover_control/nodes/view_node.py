@@ -18,13 +18,14 @@ import threading
 from typing import Any, Optional
 
 from geometry_msgs.msg import PointStamped, PoseStamped, Vector3Stamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, String
 from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
 from fuzzy_hover_control.mission import live_view
@@ -54,6 +55,10 @@ VEHICLE_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
     (topics.WIND, Vector3Stamped, live_view.STREAM, _LATCHED_STREAM),
     (topics.ALTITUDE_SETPOINT, Float64, live_view.INPUT, None),
     (topics.POSITION_SETPOINT, PointStamped, live_view.INPUT, None),
+    (topics.GOAL_POSE, PoseStamped, live_view.INPUT, None),
+    (topics.CLICKED_POINT, PointStamped, live_view.INPUT, None),
+    (topics.MARKERS, MarkerArray, live_view.STREAM, topics.VIZ_QOS),
+    (topics.PATH, Path, live_view.STREAM, topics.VIZ_QOS),
     (topics.ROBOT_DESCRIPTION, String, live_view.LATCHED, _LATCHED),
 )
 SHARED_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
