@@ -88,7 +88,7 @@ def breakdown(n: int = 5000) -> dict:
     """Per-step cost of the parts of fly's loop [us]: dynamics step, controller, wind, the rest."""
     import timeit
     from fuzzy_hover_control.flight.controllers import make_controller
-    from fuzzy_hover_control.mission.headless import scenario_wind
+    from fuzzy_hover_control.mission.scenario import wind_of
     from fuzzy_hover_control.mission.scenario import load_scenario
     from quad_sim.physics.dynamics import QuadSim
     from quad_sim.vehicle import QuadParams, hover_rotor_speed_rad_s
@@ -97,7 +97,7 @@ def breakdown(n: int = 5000) -> dict:
     sim = QuadSim(q)
     sim.reset((0.0, 0.0, 5.0), 0.0)
     c = make_controller("fuzzy_pd")
-    field = scenario_wind(load_scenario("hover_8m_gust", CONFIG / "scenarios"))
+    field = wind_of(load_scenario("hover_8m_gust", CONFIG / "scenarios"))
     ts = [k * 0.002 for k in range(n)]
     it = iter(ts * 20)
     out = {

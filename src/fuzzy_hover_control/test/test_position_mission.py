@@ -12,9 +12,10 @@ from fuzzy_hover_control.cli import bringup
 from fuzzy_hover_control.mission import position_mission as pm
 from fuzzy_hover_control.mission.params_file import controller_gains
 from fuzzy_hover_control.mission.position_metrics import evaluate_position
-from fuzzy_hover_control.mission.scenario import load_scenario
+from fuzzy_hover_control.mission.scenario import load_scenario, wind_of
 from fuzzy_hover_control.mission.tuning import position_space
 from fuzzy_hover_control.mission.tuning.position import PositionTuneSettings, tune_position
+from quad_sim.vehicle import QuadParams
 
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 
@@ -25,15 +26,15 @@ def hold_wind():
 
 
 def test_wind_of_the_scenario(hold_wind):
-    field = pm.scenario_wind(hold_wind)
+    field = wind_of(hold_wind)
     assert field.velocity_at(14.99) == (0.0, 0.0, 0.0)
     assert_allclose(field.velocity_at(15.5), (5.0, 0.0, 0.0))          # the horizontal gust
     assert field.velocity_at(16.99) == field.velocity_at(15.0)
     w = np.array([field.velocity_at(17.0 + 0.01 * k) for k in range(500)])
     assert np.all(np.abs(w).max(axis=0) > 0.05)                         # turbulence in 3D
-    again = np.array([pm.scenario_wind(hold_wind).velocity_at(17.0 + 0.01 * k) for k in range(500)])
+    again = np.array([wind_of(hold_wind).velocity_at(17.0 + 0.01 * k) for k in range(500)])
     assert_allclose(w, again)                                           # seeded
-    other = np.array([pm.scenario_wind(hold_wind, turbulence_seed=7).velocity_at(17.0 + 0.01 * k)
+    other = np.array([wind_of(hold_wind, turbulence_seed=7).velocity_at(17.0 + 0.01 * k)
                       for k in range(500)])
     assert not np.allclose(w, other)
     assert pm.scenario_faults(hold_wind).rotor_thrust_scale == (0.97, 1.0, 1.0, 1.0)
@@ -179,3 +180,36 @@ def test_a_setpoint_change_not_the_scenarios_is_measured_apart():
     assert evaluate_position(types.SimpleNamespace(
         t_s=t, position_enu_m=pos, setpoint=sp2, euler_rad=np.zeros((len(t), 3)),
         saturated=np.zeros(len(t), bool)), sc).later == ()
+
+
+def test_every_flight_of_a_scenario_blows_its_whole_wind(hold_wind):
+    """position_hold_wind with its horizontal gust at 1 s and its turbulence from 2 s,
+    flown through the entry points without a wind given (fly_position, and the altitude
+    loop headless.fly): the gust pushes along its direction and the turbulence blows in
+    x, y and z; without them the air is still (a flight given a vertical-only wind, or
+    none of the turbulence, fails here)."""
+    import dataclasses
+
+    from fuzzy_hover_control.flight.controllers import make_controller
+    from fuzzy_hover_control.mission.headless import fly
+    from fuzzy_hover_control.mission.position_flight import fly_position
+
+    g = dataclasses.replace(hold_wind.gust, start_s=1.0, duration_s=1.0)
+    tb = dataclasses.replace(hold_wind.turbulence, start_s=2.0)
+    windy = dataclasses.replace(hold_wind, gust=g, turbulence=tb, duration_s=3.0,
+                                initial_position_m=hold_wind.target_position_m)
+    calm = dataclasses.replace(windy, gust=None, turbulence=None)
+    ctl = pm.make_run_controller("fuzzy_position", {}, QuadParams())
+    a, b = fly_position(windy, ctl), fly_position(calm, ctl)
+    t = a.t_s
+    in_gust = (t >= 1.2) & (t < 1.9)
+    direction = np.asarray(g.direction_enu, dtype=float) / np.linalg.norm(g.direction_enu)
+    assert_allclose(a.wind_enu_m_s[in_gust], np.outer(np.full(in_gust.sum(), g.speed_m_s), direction),
+                    atol=1e-9)
+    gusty = t >= 2.1
+    assert np.all(np.std(a.wind_enu_m_s[gusty], axis=0) > 0.01)  # turbulence on every axis
+    assert np.all(b.wind_enu_m_s == 0.0)
+    assert np.max(np.abs(a.position_enu_m - b.position_enu_m)) > 0.01  # and the vehicle feels it
+    alt = fly(windy, make_controller("fuzzy_pd"))
+    assert np.std(alt.wind_z_m_s[gusty]) > 0.01  # the altitude loop blows the turbulence too
+    assert np.all(fly(calm, make_controller("fuzzy_pd")).wind_z_m_s == 0.0)

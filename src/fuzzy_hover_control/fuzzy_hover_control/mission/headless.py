@@ -22,11 +22,10 @@ import numpy as np
 
 from quad_sim.physics.dynamics import QuadSim
 from quad_sim.vehicle import QuadParams
-from quad_sim.wind import GustLimits, WindField, make_gust
 
 from fuzzy_hover_control.mission.metrics import (DisturbanceMetrics, StepMetrics, disturbance_metrics,
                                                  step_metrics)
-from fuzzy_hover_control.mission.scenario import Scenario
+from fuzzy_hover_control.mission.scenario import Scenario, wind_of
 
 
 @dataclasses.dataclass
@@ -61,16 +60,6 @@ def stamp_seconds(ns: int) -> float:
     return ns // 1_000_000_000 + (ns % 1_000_000_000) * 1e-9
 
 
-def scenario_wind(scenario: Scenario, limits: Optional[GustLimits] = None) -> WindField:
-    """The scenario's gust as the disturbance node schedules it."""
-    field = WindField(limits)
-    g = scenario.gust
-    if g is not None:
-        field.add(make_gust(g.speed_m_s, g.duration_s, g.shape, start_delay_s=g.start_s,
-                            now_s=0.0, limits=field.limits))
-    return field
-
-
 def fly(scenario: Scenario, controller, quad: Optional[QuadParams] = None, *,
         dt_s: float = 0.002, substeps: int = 1,
         progress: Optional[Callable[[float, float], None]] = None) -> Trace:
@@ -89,7 +78,7 @@ def fly(scenario: Scenario, controller, quad: Optional[QuadParams] = None, *,
     sim = QuadSim(quad)
     x, y, z = scenario.initial_position_m
     sim.reset((x, y, z), 0.0)
-    field = scenario_wind(scenario)
+    field = wind_of(scenario, dt_s)
     controller.reset()
     n = int(round(scenario.duration_s / dt_s)) + 1
     cols = {name: np.empty(n) for name in ("t", "z", "vz", "sp", "w", "wind", "p", "d", "i")}

@@ -33,7 +33,8 @@ from quad_sim.physics.dynamics import QuadSim
 from quad_sim.vehicle import QuadParams
 
 from fuzzy_hover_control.flight.position import (PoseSample, PositionOutput, PositionSetpoint)
-from fuzzy_hover_control.mission.headless import scenario_wind, stamp_ns, stamp_seconds
+from fuzzy_hover_control.mission.headless import stamp_ns, stamp_seconds
+from fuzzy_hover_control.mission.scenario import wind_of
 
 __all__ = ["Faults", "PositionTrace", "AltitudeHold", "fly_position", "scenario_setpoints"]
 
@@ -156,7 +157,7 @@ def fly_position(scenario: Any, controller: Any, quad: Optional[QuadParams] = No
     scenario : Scenario
         Start (``initial_position_m``), duration, setpoints (see
         :func:`scenario_setpoints`), and, when ``wind``/``faults`` are None,
-        its wind (:func:`.headless.scenario_wind`) and ``faults``.
+        its whole wind (:func:`.scenario.wind_of`: gust, direction, turbulence) and ``faults``.
     controller : position controller
         ``reset()`` / ``update(PoseSample, PositionSetpoint) -> PositionOutput``.
     quad : QuadParams, optional
@@ -174,7 +175,7 @@ def fly_position(scenario: Any, controller: Any, quad: Optional[QuadParams] = No
     """
     quad = quad if quad is not None else QuadParams()
     faults = Faults.of(getattr(scenario, "faults", None) if faults is None else faults)
-    field = scenario_wind(scenario) if wind is None else wind
+    field = wind_of(scenario, dt_s) if wind is None else wind
     base, sc_step = scenario_setpoints(scenario)
     if setpoint_enu_m is not None:
         base = tuple(float(v) for v in setpoint_enu_m)  # type: ignore[assignment]

@@ -7,7 +7,7 @@ parameters over DDS (:func:`node_parameters`: the same gust, turbulence and
 faults as sim and disturbance parameters), by the tuner and by the
 Monte-Carlo sweep:
 
-* the wind (:func:`scenario_wind`): the scenario's gust along its direction
+* the wind (:func:`.scenario.wind_of`): the scenario's gust along its direction
   (``make_gust(..., direction_enu=...)``; none given: vertical, the paper's)
   and, from ``turbulence.start_s`` to the end, Dryden turbulence
   (``quad_sim.turbulence.DrydenTurbulence``) at the target altitude, seeded;
@@ -29,14 +29,13 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Optional
 
 from quad_sim.vehicle import QuadParams
-from quad_sim.wind import GustLimits, WindField, make_gust
 
 from fuzzy_hover_control.mission.position_flight import Faults, PositionTrace, fly_position
 from fuzzy_hover_control.mission.position_metrics import COLUMNS, PositionMetrics, evaluate_position
-from fuzzy_hover_control.mission.scenario import Scenario
+from fuzzy_hover_control.mission.scenario import Scenario, wind_of
 
-__all__ = ["RUNS", "ALTITUDE_ONLY", "label_of", "scenario_wind", "scenario_faults", "make_run_controller",
-           "fly_run", "table", "write_csv", "node_parameters", "dryden_of", "nest", "evaluate_all",
+__all__ = ["RUNS", "ALTITUDE_ONLY", "label_of", "scenario_faults", "make_run_controller",
+           "fly_run", "table", "write_csv", "node_parameters", "nest", "evaluate_all",
            "is_position_run", "kinds_of", "fly_and_report"]
 
 #: The altitude-only controller flown beside the position controllers.
@@ -54,32 +53,6 @@ def label_of(kind: str) -> str:
 def scenario_faults(scenario: Scenario) -> Faults:
     """The faults of ``scenario`` (none: a healthy, level start)."""
     return Faults.of(scenario.faults)
-
-
-def dryden_of(scenario: Scenario, dt_s: float = 0.002, seed: Optional[int] = None):
-    """The scenario's Dryden turbulence profile (None without one); ``seed``
-    overrides the scenario's (the Monte-Carlo draws)."""
-    tb = scenario.turbulence
-    if tb is None:
-        return None
-    from quad_sim.turbulence import DrydenTurbulence
-    return DrydenTurbulence(tb.intensity, int(tb.seed if seed is None else seed), start_s=tb.start_s,
-                            altitude_m=max(1.0, scenario.target_position_m[2]), dt_s=dt_s)
-
-
-def scenario_wind(scenario: Scenario, dt_s: float = 0.002, limits: Optional[GustLimits] = None,
-                  turbulence_seed: Optional[int] = None) -> WindField:
-    """The wind of ``scenario`` as the disturbance node blows it (see the module doc)."""
-    field = WindField(limits)
-    g = scenario.gust
-    if g is not None:
-        kw = {} if g.vertical else {"direction_enu": tuple(float(v) for v in g.direction_enu)}
-        field.add(make_gust(g.speed_m_s, g.duration_s, g.shape, start_delay_s=g.start_s,
-                            now_s=0.0, limits=field.limits, **kw))
-    dryden = dryden_of(scenario, dt_s, turbulence_seed)
-    if dryden is not None:
-        field.add(dryden)
-    return field
 
 
 def nest(flat: Mapping[str, Any]) -> dict[str, Any]:
@@ -121,7 +94,7 @@ def fly_run(scenario: Scenario, kind: str, quad: Optional[QuadParams] = None,
     (``quad``); ``faults`` and ``turbulence_seed`` override the scenario's."""
     quad = quad if quad is not None else QuadParams()
     ctl = controller if controller is not None else make_run_controller(kind, gains or {}, quad)
-    wind = scenario_wind(scenario, dt_s, turbulence_seed=turbulence_seed)
+    wind = wind_of(scenario, dt_s, turbulence_seed=turbulence_seed)
     f = faults if faults is not None else scenario_faults(scenario)
     return fly_position(scenario, ctl, plant if plant is not None else quad, dt_s=dt_s, wind=wind,
                         faults=f, progress=progress)

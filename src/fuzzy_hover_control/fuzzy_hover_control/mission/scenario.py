@@ -39,7 +39,8 @@ from typing import Any, Mapping, Optional, Union
 import yaml
 
 from quad_sim.spec import from_mapping, param, validate
-from quad_sim.wind import GUST_SHAPES
+from quad_sim.turbulence import DrydenTurbulence
+from quad_sim.wind import GUST_SHAPES, GustLimits, WindField, make_gust
 
 
 @dataclasses.dataclass(frozen=True)
@@ -246,3 +247,33 @@ def load_scenario(path_or_name: Union[str, Path], search_dir: Optional[Path] = N
     if "mission" not in data:
         raise ValueError(f"{path}: no 'mission' section")
     return scenario_from_mapping(path.stem, data["mission"])
+
+
+def dryden_of(scenario: Scenario, dt_s: float = 0.002,
+              seed: Optional[int] = None) -> Optional[DrydenTurbulence]:
+    """The scenario's Dryden turbulence profile (None without one); ``seed``
+    overrides the scenario's (the Monte-Carlo draws)."""
+    tb = scenario.turbulence
+    if tb is None:
+        return None
+    return DrydenTurbulence(tb.intensity, int(tb.seed if seed is None else seed), start_s=tb.start_s,
+                            altitude_m=max(1.0, scenario.target_position_m[2]), dt_s=dt_s)
+
+
+def wind_of(scenario: Scenario, dt_s: float = 0.002, limits: Optional[GustLimits] = None,
+            turbulence_seed: Optional[int] = None) -> WindField:
+    """The whole wind of ``scenario`` as the disturbance node blows it, for the headless
+    flights of either mode (headless.fly, position_flight.fly_position): its
+    gust along its direction (``make_gust(..., direction_enu=...)``; none given:
+    vertical, the paper's) and, from ``turbulence.start_s`` on, Dryden turbulence at
+    the target altitude, seeded; summed and clipped by :class:`~quad_sim.wind.WindField`."""
+    field = WindField(limits)
+    g = scenario.gust
+    if g is not None:
+        kw = {} if g.vertical else {"direction_enu": tuple(float(v) for v in g.direction_enu)}
+        field.add(make_gust(g.speed_m_s, g.duration_s, g.shape, start_delay_s=g.start_s,
+                            now_s=0.0, limits=field.limits, **kw))
+    dryden = dryden_of(scenario, dt_s, turbulence_seed)
+    if dryden is not None:
+        field.add(dryden)
+    return field
