@@ -23,6 +23,7 @@ import shutil
 import socket
 import subprocess
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -274,3 +275,56 @@ def test_a_busy_view_port_is_one_line_and_nothing_starts(ros, tmp_path):
     assert view.output().strip().splitlines() == [
         f"[hover_view] configuration error: port {port} on 127.0.0.1 is in use: choose another "
         "with -p view_port:=N"]
+
+
+def _rss_kb(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise AssertionError(f"no VmRSS for {pid}")
+
+
+def test_a_client_that_stops_reading_never_slows_the_sim(ros, hover_yaml):
+    """A client subscribed to every channel at full rate pauses its socket: the sim keeps
+    real time, the view's memory stays bounded (its per-client queue drops the oldest), and
+    a second client is still served."""
+    from hover_msgs.msg import Altitude
+    from quad_sim.ros import topics
+    from quad_sim.ros.convert import stamp_to_ns
+
+    folder = foxglove_client()
+    arrivals: list[tuple[float, int]] = []
+    ros.node.create_subscription(Altitude, "/altitude", lambda m: arrivals.append(
+        (time.monotonic(), stamp_to_ns(m.header.stamp))), topics.STREAM_QOS)
+    port = free_port()
+    view = ros.start("hover_view", "-p", f"view_port:={port}", "-p", "full_rate:=true")
+    ros.spin_until(lambda: len(ros.node.get_subscriptions_info_by_topic("/altitude")) >= 2,
+                   30.0, "the view's reader of altitude")
+    sim = ros.start("sim_node", params_file=hover_yaml)
+    ros.start("controller_node", params_file=hover_yaml)
+    ros.spin_until(lambda: len(arrivals) > 250, 60.0, "the sim's first samples")
+
+    every = ["/tf", "/tf_static", "/robot_description", "/pose", "/imu", "/odom", "/altitude",
+             "/motor_speeds", "/controller_state", "/wind", "/markers", "/path"]
+    stalled = Client(folder, port, 14.0, every, env={"PAUSE_AFTER_S": "1"})
+    try:
+        ros.spin_until(lambda: any(e["event"] == "paused" for e in list(stalled.lines.queue)),
+                       30.0, "the client to pause")
+        ros.spin_for(2.0)  # the socket's buffers and the server's queue fill up
+        rss_start, stamp_start = _rss_kb(view.pid), arrivals[-1][1]
+        ros.spin_for(6.0)
+        rss_end = _rss_kb(view.pid)
+        fresh = Client(folder, port, 2.0, ["/altitude"])
+        ros.spin_until(lambda: fresh.proc.poll() is not None, 30.0, "the second client")
+    finally:
+        stalled.stop()
+    assert view.alive() and sim.alive(), view.output()[-3000:] + sim.output()[-3000:]
+    # 5 s of sim time from 2 s after the pause: the sim stepped at 500 Hz (a late step is
+    # skipped in real time, so a missing stamp is a step the sim could not make in time)
+    stamp_end = stamp_start + 5 * 10**9
+    ros.spin_until(lambda: arrivals[-1][1] >= stamp_end, 30.0, "this reader to catch up")
+    steps = {s for _, s in arrivals if stamp_start < s <= stamp_end}
+    assert len(steps) >= 0.9 * 2500, len(steps)
+    assert rss_end - rss_start < 20_000, (rss_start, rss_end)  # kB: the queue is bounded
+    served = [e for e in fresh.events() if e["event"] == "message"]
+    assert len(served) >= 20, "".join(fresh.raw)[-2000:]
