@@ -22,7 +22,7 @@ from visualization_msgs.msg import MarkerArray
 from quad_sim import scene
 from quad_sim.ros import topics
 from quad_sim.ros.convert import stamp_to_ns
-from quad_sim.ros.markers import marker_array, path_message
+from quad_sim.ros.markers import TrailPath, marker_array, path_message
 from quad_sim.vehicle_frames import frame_prefix
 
 # (setpoint [m], yaw [rad] or None in altitude mode, mode) of the controller, now
@@ -37,6 +37,7 @@ class Drawing:
         self._prefix = frame_prefix(node.get_namespace())
         self._ticker = scene.SimTicker(scene.DRAW_RATE_HZ)
         self._trail = scene.Trail()
+        self._path = TrailPath(scene.TRAIL_POINTS)  # the same poses, serialized as they come
         self._wind_m_s = (0.0, 0.0, 0.0)
         self._markers_pub = node.create_publisher(MarkerArray, topics.MARKERS, topics.VIZ_QOS)
         self._path_pub = node.create_publisher(PathMsg, topics.PATH, topics.VIZ_QOS)
@@ -51,10 +52,12 @@ class Drawing:
         stamp_ns = stamp_to_ns(msg.header.stamp)
         p = msg.pose.pose.position
         position = (p.x, p.y, p.z)
-        self._trail.add(stamp_ns, position)
+        if self._trail.add(stamp_ns, position):
+            self._path.add(stamp_ns, position)
         if not self._ticker.due(stamp_ns):
             return
         setpoint, yaw_rad, mode = self._state()
         shapes = scene.scene(position, setpoint, yaw_rad, self._wind_m_s, mode)
         self._markers_pub.publish(marker_array(shapes, msg.header.stamp, self._prefix))
-        self._path_pub.publish(path_message(self._trail.points, msg.header.stamp))
+        data = self._path.data(msg.header.stamp)
+        self._path_pub.publish(path_message(self._trail.points, msg.header.stamp) if data is None else data)
