@@ -328,3 +328,44 @@ def test_a_client_that_stops_reading_never_slows_the_sim(ros, hover_yaml):
     assert rss_end - rss_start < 20_000, (rss_start, rss_end)  # kB: the queue is bounded
     served = [e for e in fresh.events() if e["event"] == "message"]
     assert len(served) >= 20, "".join(fresh.raw)[-2000:]
+
+
+def test_a_goal_pose_published_by_a_client_moves_a_position_mode_vehicle(ros, hover_yaml):
+    """The protocol's client publish: the npm client advertises goal_pose (the type and schema
+    the view advertised) and sends a pose; it reaches DDS as sent, the position-mode
+    controller flies to it, and the vehicle moves that way."""
+    from geometry_msgs.msg import PoseStamped
+
+    from hover_msgs.msg import ControllerState
+    from quad_sim.ros import topics
+    from quad_sim.ros.inputs import subscribe_input
+
+    folder = foxglove_client()
+    goals, states, poses = [], [], []
+    subscribe_input(ros.node, PoseStamped, "/goal_pose", goals.append)
+    ros.node.create_subscription(ControllerState, "/controller_state", states.append,
+                                 topics.STREAM_QOS)
+    ros.node.create_subscription(PoseStamped, "/pose", poses.append, topics.STREAM_QOS)
+    port = free_port()
+    ros.start("hover_view", "-p", f"view_port:={port}")
+    ros.start("sim_node", params_file=hover_yaml)
+    ros.start("controller_node", "-p", "controller_node:hold:=position", params_file=hover_yaml)
+    ros.spin_until(lambda: any(s.mode == "control" for s in states), 60.0, "position control")
+    start_x = poses[-1].pose.position.x
+
+    goal = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "world"},
+            "pose": {"position": {"x": 1.5, "y": 0.5, "z": 0.0},
+                     "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}}}
+    client = Client(folder, port, 8.0, [], env={"PUBLISH": json.dumps({"topic": "/goal_pose",
+                                                                        "message": goal})})
+    try:
+        ros.spin_until(lambda: goals and states[-1].setpoint_x_m == 1.5, 30.0,
+                       "the controller to take the client's goal")
+        ros.spin_until(lambda: poses[-1].pose.position.x > start_x + 0.3, 30.0,
+                       "the vehicle to move toward the goal")
+    finally:
+        client.stop()
+    sent = goals[0]
+    assert (sent.header.frame_id, sent.pose.position.x, sent.pose.position.y) == ("world", 1.5, 0.5)
+    assert states[-1].setpoint_y_m == 0.5
+    assert any(e["event"] == "publishing" for e in client.events()), "".join(client.raw)[-2000:]

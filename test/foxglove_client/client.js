@@ -9,11 +9,13 @@
 // message of the TOPICs it subscribes to, {"event":"time","time":"ns"} for server time
 // (at most one a second), {"event":"done"} after SECONDS. With PAUSE_AFTER_S set, the
 // socket stops being read after that many seconds (a stalled client), and the process
-// stays alive until SECONDS.
+// stays alive until SECONDS. With PUBLISH='{"topic":...,"message":{...}}' set, it
+// advertises that topic (cdr, the type and schema the server advertised for it) and sends
+// the message, encoded by MessageWriter, every 0.2 s (the protocol's client publish).
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { parse } = require("@foxglove/rosmsg");
-const { MessageReader } = require("@foxglove/rosmsg2-serialization");
+const { MessageReader, MessageWriter } = require("@foxglove/rosmsg2-serialization");
 const WebSocket = require("ws");
 
 const [url, seconds, ...wanted] = process.argv.slice(2);
@@ -35,6 +37,7 @@ client.on("advertise", (list) => {
     encoding: c.encoding, schemaName: c.schemaName, schemaEncoding: c.schemaEncoding,
     schema: c.schema })) });
   for (const c of list) {
+    if (publish && c.topic === publish.topic) startPublishing(c);
     if (!wanted.includes(c.topic)) continue;
     const reader = new MessageReader(parse(c.schema, { ros2: true }));
     channels.set(client.subscribe(c.id), { topic: c.topic, reader });
@@ -51,6 +54,15 @@ client.on("time", ({ timestamp }) => {
     out({ event: "time", time: timestamp });
   }
 });
+const publish = process.env.PUBLISH ? JSON.parse(process.env.PUBLISH) : null;
+function startPublishing(c) {
+  const writer = new MessageWriter(parse(c.schema, { ros2: true }));
+  const id = client.advertise({ topic: c.topic, encoding: "cdr", schemaName: c.schemaName,
+    schema: c.schema, schemaEncoding: "ros2msg" });
+  const data = writer.writeMessage(publish.message);
+  setInterval(() => client.sendMessage(id, data), 200);
+  out({ event: "publishing", topic: c.topic, bytes: data.length });
+}
 client.on("close", (e) => out({ event: "close", code: e && e.code }));
 
 if (process.env.PAUSE_AFTER_S) {

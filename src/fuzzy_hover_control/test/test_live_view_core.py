@@ -92,3 +92,22 @@ def test_a_busy_port_is_named_in_one_line():
         problem = live_view.port_problem(port)
     assert problem == f"port {port} on 127.0.0.1 is in use"
     assert live_view.port_problem(port) is None
+
+
+def test_a_client_may_publish_on_the_inputs_only_in_their_own_type():
+    relays = live_view.relays(
+        ["quad1"], [("pose", "geometry_msgs/msg/PoseStamped", live_view.STREAM),
+                    ("goal_pose", "geometry_msgs/msg/PoseStamped", live_view.INPUT)], [])
+    inbox = live_view.ClientPublish(relays)
+    assert "refused" in inbox.advertise(1, 7, "/quad1/pose", "cdr", "geometry_msgs/msg/PoseStamped")
+    assert "refused" in inbox.advertise(1, 8, "/quad1/goal_pose", "json", "geometry_msgs/msg/PoseStamped")
+    assert "refused" in inbox.advertise(1, 9, "/quad1/goal_pose", "cdr", "geometry_msgs/msg/PointStamped")
+    assert inbox.advertise(1, 10, "/quad1/goal_pose", "cdr", "geometry_msgs/PoseStamped") is None
+    assert not inbox.message(1, 7, b"x") and not inbox.message(2, 10, b"x")  # not accepted
+    for i in range(live_view.CLIENT_PUBLISH_QUEUE + 3):
+        assert inbox.message(1, 10, bytes([i]))
+    taken = inbox.take()
+    assert len(taken) == live_view.CLIENT_PUBLISH_QUEUE and taken[-1][1] == bytes([102])
+    assert taken[0][0].topic == "/quad1/goal_pose" and inbox.take() == []
+    inbox.unadvertise(1, 10)
+    assert not inbox.message(1, 10, b"x")

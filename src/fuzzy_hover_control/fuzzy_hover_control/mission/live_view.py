@@ -30,8 +30,14 @@ Back-pressure policy (nothing the view or a client does can slow the sim):
   client subscribes, so a client that connects after the sim started still
   gets the URDF and the rotor frames.
 
-What the view does not do: no authentication (it binds to 127.0.0.1 only),
-no serving of the Foxglove app, no remote access, no recording.
+Client publish (the protocol's ``clientPublish``): a client may publish on the
+inputs only (the setpoints, goal_pose, clicked_point), in cdr with the
+topic's own type (:class:`ClientPublish`); the view publishes those bytes on
+DDS as they came (reliable, volatile, depth 10: what RViz2's tools offer).
+
+What the view does not do: no service calls or parameters from a client, no
+authentication (it binds to 127.0.0.1 only), no serving of the Foxglove app, no
+remote access, no recording.
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ import errno
 import importlib.util
 import socket
 import time
+from collections import deque
 from typing import Callable, Optional
 
 from quad_sim.spec import NodeSpec, param, validate
@@ -55,6 +62,7 @@ CLIENT_BACKLOG = 256
 # scheduling hiccup, little enough that a lagging view drops rather than queues.
 READER_DEPTH = 10
 MAX_LATCHED = 64  # distinct latched messages kept per topic (one per vehicle's sim)
+CLIENT_PUBLISH_QUEUE = 100  # client messages waiting for the node to publish them on DDS
 INSTALL_HINT = "pip install foxglove-sdk (the view only; make build installs it in .venv)"
 
 STREAM = "stream"    # a sample stream: decimated to view_rate_hz unless full_rate
@@ -192,6 +200,53 @@ class LatchedCache:
         """(topic, message) of each kept message of the channels subscribed to since the last call."""
         out = [(t, d) for t in sorted(self._pending) for d in self._last.get(t, [])]
         self._pending.clear()
+        return out
+
+
+class ClientPublish:
+    """What a client may publish (the protocol's client publish), ROS-free.
+
+    Only the inputs (setpoints, goal_pose, clicked_point: the INPUT relays),
+    in ``cdr`` with the relay's own type: the Foxglove app's 3D panel
+    publishes a pose or a point there. A client channel is noted when it is
+    advertised (SDK thread); its messages wait in a bounded queue until the
+    node publishes them on DDS (the node's thread): at most ``CLIENT_PUBLISH_QUEUE``
+    messages, the oldest dropped first.
+    """
+
+    def __init__(self, relays_: list[Relay]) -> None:
+        self._inputs = {r.topic: r for r in relays_ if r.kind == INPUT}
+        self._channels: dict[tuple[int, int], Relay] = {}
+        self._queue: deque[tuple[Relay, bytes]] = deque(maxlen=CLIENT_PUBLISH_QUEUE)
+
+    def advertise(self, client_id: int, channel_id: int, topic: str, encoding: str,
+                  schema_name: str) -> Optional[str]:
+        """None when the channel is accepted; else why not (one line)."""
+        relay = self._inputs.get(topic)
+        if relay is None:
+            return (f"client publish on {topic} refused: the view takes only "
+                    f"{', '.join(sorted(self._inputs))}")
+        if encoding != "cdr" or schema_name not in (relay.type_name,
+                                                    relay.type_name.replace("/msg/", "/")):
+            return (f"client publish on {topic} refused: {encoding} {schema_name}, the topic "
+                    f"takes cdr {relay.type_name}")
+        self._channels[(client_id, channel_id)] = relay
+        return None
+
+    def unadvertise(self, client_id: int, channel_id: int) -> None:
+        self._channels.pop((client_id, channel_id), None)
+
+    def message(self, client_id: int, channel_id: int, data: bytes) -> bool:
+        """Queue a message of an accepted channel; False (dropped) for any other."""
+        relay = self._channels.get((client_id, channel_id))
+        if relay is None:
+            return False
+        self._queue.append((relay, data))
+        return True
+
+    def take(self) -> list[tuple[Relay, bytes]]:
+        out = list(self._queue)
+        self._queue.clear()
         return out
 
 

@@ -67,9 +67,11 @@ SHARED_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
 )
 
 
-def _listener(base: type, cache: live_view.LatchedCache) -> Any:
+def _listener(base: type, cache: live_view.LatchedCache, inbox: live_view.ClientPublish,
+              warn) -> Any:
     """The server's callbacks (``base`` is the SDK's ServerListener; they run on SDK
-    threads): a subscription is noted, and the node's timer sends the latched messages."""
+    threads): subscriptions and client messages are noted, and the node's timer sends
+    the latched messages and publishes the clients' on DDS."""
     lock = threading.Lock()
 
     class Listener(base):  # the SDK's ServerListener, imported lazily
@@ -77,9 +79,24 @@ def _listener(base: type, cache: live_view.LatchedCache) -> Any:
             with lock:
                 cache.subscribed(channel.topic)
 
-        def take(self) -> list[tuple[str, bytes]]:
+        def on_client_advertise(self, client, channel) -> None:
             with lock:
-                return cache.due()
+                problem = inbox.advertise(client.id, channel.id, channel.topic, channel.encoding,
+                                          channel.schema_name)
+            if problem is not None:
+                warn(problem)
+
+        def on_client_unadvertise(self, client, client_channel_id) -> None:
+            with lock:
+                inbox.unadvertise(client.id, client_channel_id)
+
+        def on_message_data(self, client, client_channel_id, data) -> None:
+            with lock:
+                inbox.message(client.id, client_channel_id, bytes(data))
+
+        def take(self) -> tuple[list[tuple[str, bytes]], list[tuple[live_view.Relay, bytes]]]:
+            with lock:
+                return cache.due(), inbox.take()
 
     return Listener()
 
@@ -100,12 +117,20 @@ class ViewNode(Node):
         rate = None if self.settings.full_rate else self.settings.view_rate_hz
         self._rate = rate
         self._cache = live_view.LatchedCache()
-        self._listener = _listener(ServerListener, self._cache)
+        vehicles = self.settings.vehicles()
+        self._relays = live_view.relays(vehicles,
+                                        [(n, type_name(t), k) for n, t, k, _ in VEHICLE_TOPICS],
+                                        [(n, type_name(t), k) for n, t, k, _ in SHARED_TOPICS])
+        self._inbox = live_view.ClientPublish(self._relays)
+        self._client_pubs: dict[str, Any] = {}  # made on a client's first message, not before
+        self._listener = _listener(ServerListener, self._cache, self._inbox,
+                                   self.get_logger().warning)
         self._fox = foxglove.Context()
         try:  # first: a busy port starts nothing else
             self.server: Any = foxglove.start_server(
                 name="fuzzy_hover_control hover_view", host=live_view.VIEW_HOST,
-                port=self.settings.view_port, capabilities=[Capability.Time],
+                port=self.settings.view_port,
+                capabilities=[Capability.Time, Capability.ClientPublish],
                 server_listener=self._listener, supported_encodings=["cdr"],
                 context=self._fox, message_backlog_size=live_view.CLIENT_BACKLOG)
         except RuntimeError as exc:
@@ -114,16 +139,13 @@ class ViewNode(Node):
         self._clock_ns: Optional[int] = None
         self._subs: list[Any] = []
         self._channels: dict[str, Any] = {}
-        vehicles = self.settings.vehicles()
         by_name = {type_name(t): t for _, t, _, _ in (*VEHICLE_TOPICS, *SHARED_TOPICS)}
         qos = {}
         for ns in vehicles:
             qos.update({live_view.vehicle_topic(ns, n): q for n, _, _, q in VEHICLE_TOPICS})
         qos.update({n: q for n, _, _, q in SHARED_TOPICS})
         schemas: dict[str, Any] = {}
-        for relay in live_view.relays(vehicles,
-                                      [(n, type_name(t), k) for n, t, k, _ in VEHICLE_TOPICS],
-                                      [(n, type_name(t), k) for n, t, k, _ in SHARED_TOPICS]):
+        for relay in self._relays:
             msg_type = by_name[relay.type_name]
             if relay.type_name not in schemas:
                 schemas[relay.type_name] = foxglove.Schema(
@@ -137,7 +159,8 @@ class ViewNode(Node):
         self._clock_gate = live_view.Decimator(rate)
         self._subs.append(self.create_subscription(Clock, clock_topic, self._on_clock,
                                                    topics.CLOCK_QOS))
-        self.create_timer(0.05, self._resend_latched)
+        self._types = by_name
+        self.create_timer(0.05, self._on_timer)
         self.get_logger().info(
             f"serving {len(self._channels)} channels of {len(vehicles)} vehicle(s) on "
             f"ws://{live_view.VIEW_HOST}:{self.server.port} (Foxglove WebSocket; "
@@ -172,9 +195,16 @@ class ViewNode(Node):
         if self._clock_gate.due():
             self.server.broadcast_time(self._clock_ns)
 
-    def _resend_latched(self) -> None:
-        for topic, data in self._listener.take():
+    def _on_timer(self) -> None:
+        latched, published = self._listener.take()
+        for topic, data in latched:
             self._channels[topic].log(data, log_time=self._clock_ns)
+        for relay, data in published:  # the client's CDR bytes, as they came
+            pub = self._client_pubs.get(relay.topic)
+            if pub is None:
+                pub = self._client_pubs[relay.topic] = self.create_publisher(
+                    self._types[relay.type_name], relay.topic, topics.PLAIN_QOS)
+            pub.publish(data)
 
     def close(self) -> None:
         server = getattr(self, "server", None)
