@@ -30,6 +30,7 @@ def test_every_package_is_in_the_ament_index():
     share = Path(get_package_share_directory("fuzzy_hover_control"))
     assert (share / "config" / "hover.yaml").is_file()
     assert (share / "config" / "scenarios" / "hover_8m_gust.yaml").is_file()
+    assert (share / "config" / "hover.rviz").is_file()  # hover_bringup --rviz from any folder
     # the default vehicle's URDF, for tools that read a file (quad_sim.urdf writes it)
     assert (Path(get_package_share_directory("quad_sim")) / "urdf" / "quad.urdf").is_file()
 
