@@ -369,3 +369,46 @@ def test_a_goal_pose_published_by_a_client_moves_a_position_mode_vehicle(ros, ho
     assert (sent.header.frame_id, sent.pose.position.x, sent.pose.position.y) == ("world", 1.5, 0.5)
     assert states[-1].setpoint_y_m == 0.5
     assert any(e["event"] == "publishing" for e in client.events()), "".join(client.raw)[-2000:]
+
+
+def test_a_gust_triggered_through_the_protocol_blows_and_a_bad_one_is_refused(ros, hover_yaml):
+    """The protocol's services: trigger_gust called by the npm client reaches the disturbance
+    node (the wind topic shows the gust), and one outside the limits gets the node's reason."""
+    from geometry_msgs.msg import Vector3Stamped
+
+    from quad_sim.ros import topics
+
+    folder = foxglove_client()
+    wind = []
+    ros.node.create_subscription(Vector3Stamped, "/wind", lambda m: wind.append(m.vector.z),
+                                 topics.RECORD_LATCHED_QOS)
+    port = free_port()
+    ros.start("hover_view", "-p", f"view_port:={port}")
+    for exe in ("sim_node", "controller_node", "disturbance_node"):
+        ros.start(exe, params_file=hover_yaml)
+    ros.spin_until(lambda: len(wind) > 10, 60.0, "the disturbance node's wind")
+
+    def call(request: dict) -> list[dict]:
+        client = Client(folder, port, 30.0, [], env={"CALL": json.dumps(
+            {"service": "/trigger_gust", "request": request})})
+        try:
+            ros.spin_until(lambda: any(e["event"] in ("serviceResponse", "serviceCallFailure")
+                                       for e in list(client.lines.queue)), 60.0, "the reply")
+        finally:
+            client.stop()
+        return client.events()
+
+    base = {"shape": "", "start_delay_s": 0.0, "direction_enu": [0.0, 0.0, 0.0]}
+    events = call({**base, "speed_m_s": 3.5, "duration_s": 2.0})
+    services = next(e for e in events if e["event"] == "advertiseServices")["services"]
+    assert {(s["name"], s["type"]) for s in services} == {
+        ("/trigger_gust", "hover_msgs/srv/TriggerGust"),
+        ("/trigger_default_gust", "std_srvs/srv/Trigger")}
+    reply = next(e for e in events if e["event"] == "serviceResponse")["msg"]
+    assert reply["accepted"] is True and reply["message"].startswith("accepted"), reply
+    ros.spin_until(lambda: 3.5 in wind, 30.0, "the gust on the wind topic")
+
+    reply = next(e for e in call({**base, "speed_m_s": 100.0, "duration_s": 2.0})
+                 if e["event"] == "serviceResponse")["msg"]
+    assert reply["accepted"] is False and reply["message"].startswith("refused: "), reply
+    assert "speed" in reply["message"]

@@ -13,6 +13,7 @@
   <exec_depend>hover_msgs</exec_depend>
   <exec_depend>quad_sim</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

@@ -12,6 +12,8 @@
 // stays alive until SECONDS. With PUBLISH='{"topic":...,"message":{...}}' set, it
 // advertises that topic (cdr, the type and schema the server advertised for it) and sends
 // the message, encoded by MessageWriter, every 0.2 s (the protocol's client publish).
+// With CALL='{"service":...,"request":{...}}' set, it calls that advertised service once
+// and prints {"event":"serviceResponse","msg":{...}} or {"event":"serviceCallFailure",...}.
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { parse } = require("@foxglove/rosmsg");
@@ -63,6 +65,22 @@ function startPublishing(c) {
   setInterval(() => client.sendMessage(id, data), 200);
   out({ event: "publishing", topic: c.topic, bytes: data.length });
 }
+const call = process.env.CALL ? JSON.parse(process.env.CALL) : null;
+let responseReader = null;
+client.on("advertiseServices", (services) => {
+  out({ event: "advertiseServices", services: services.map((s) => ({ id: s.id, name: s.name,
+    type: s.type })) });
+  const s = call && services.find((x) => x.name === call.service);
+  if (!s) return;
+  const req = s.request ? s.request.schema : s.requestSchema;
+  const res = s.response ? s.response.schema : s.responseSchema;
+  responseReader = new MessageReader(parse(res, { ros2: true }));
+  const data = new MessageWriter(parse(req, { ros2: true })).writeMessage(call.request);
+  client.sendServiceCallRequest({ serviceId: s.id, callId: 1, encoding: "cdr", data });
+});
+client.on("serviceCallResponse", ({ data }) => out({ event: "serviceResponse",
+  msg: responseReader.readMessage(data) }));
+client.on("serviceCallFailure", (f) => out({ event: "serviceCallFailure", message: f.message }));
 client.on("close", (e) => out({ event: "close", code: e && e.code }));
 
 if (process.env.PAUSE_AFTER_S) {

@@ -111,3 +111,11 @@ def test_a_client_may_publish_on_the_inputs_only_in_their_own_type():
     assert taken[0][0].topic == "/quad1/goal_pose" and inbox.take() == []
     inbox.unadvertise(1, 10)
     assert not inbox.message(1, 10, b"x")
+
+
+def test_a_srv_text_splits_into_the_request_and_response_schemas():
+    request, response = live_view.service_parts("# doc\nfloat64 a  # x\n---\nbool ok\nstring why\n")
+    assert (request, response) == ("# doc\nfloat64 a  # x\n", "bool ok\nstring why\n")
+    assert live_view.service_parts("---\nbool success\n") == ("\n", "bool success\n")
+    with pytest.raises(ValueError):
+        live_view.service_parts("float64 a\n")

@@ -35,7 +35,11 @@ inputs only (the setpoints, goal_pose, clicked_point), in cdr with the
 topic's own type (:class:`ClientPublish`); the view publishes those bytes on
 DDS as they came (reliable, volatile, depth 10: what RViz2's tools offer).
 
-What the view does not do: no service calls or parameters from a client, no
+Services (the protocol's ``services``): each vehicle's trigger_gust and
+trigger_default_gust, called with the client's CDR request; the reply (or
+``no reply from ... within SERVICE_TIMEOUT_S``) goes back to that client.
+
+What the view does not do: no parameters from a client, no
 authentication (it binds to 127.0.0.1 only), no serving of the Foxglove app, no
 remote access, no recording.
 """
@@ -62,6 +66,7 @@ CLIENT_BACKLOG = 256
 # scheduling hiccup, little enough that a lagging view drops rather than queues.
 READER_DEPTH = 10
 MAX_LATCHED = 64  # distinct latched messages kept per topic (one per vehicle's sim)
+SERVICE_TIMEOUT_S = 10.0  # a service call through the view waits this long for its reply [s]
 CLIENT_PUBLISH_QUEUE = 100  # client messages waiting for the node to publish them on DDS
 INSTALL_HINT = "pip install foxglove-sdk (the view only; make build installs it in .venv)"
 
@@ -248,6 +253,16 @@ class ClientPublish:
         out = list(self._queue)
         self._queue.clear()
         return out
+
+
+def service_parts(srv_text: str) -> tuple[str, str]:
+    """(request, response) of a ``.srv`` text: the ros2msg schema of each half (the
+    suite's services have primitive fields only, so no dependency follows either)."""
+    lines = srv_text.splitlines()
+    cut = next((i for i, line in enumerate(lines) if line.strip() == "---"), None)
+    if cut is None:
+        raise ValueError("a .srv text has a '---' line between request and response")
+    return "\n".join(lines[:cut]).strip() + "\n", "\n".join(lines[cut + 1:]).strip() + "\n"
 
 
 def port_problem(port: int, host: str = VIEW_HOST) -> Optional[str]:

@@ -15,19 +15,25 @@ the server's time (the SDK's ``Time`` capability), from the first vehicle's
 from __future__ import annotations
 
 import threading
+from pathlib import Path
 from typing import Any, Optional
 
+from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PointStamped, PoseStamped, Vector3Stamped
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, String
+from std_srvs.srv import Trigger
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from hover_msgs.msg import Altitude, ControllerState, MotorSpeeds
+from hover_msgs.srv import TriggerGust
 from fuzzy_hover_control.mission import live_view
 from fuzzy_hover_control.mission.recorder import message_definition, type_name
 from quad_sim.ros import topics
@@ -58,9 +64,11 @@ VEHICLE_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
     (topics.GOAL_POSE, PoseStamped, live_view.INPUT, None),
     (topics.CLICKED_POINT, PointStamped, live_view.INPUT, None),
     (topics.MARKERS, MarkerArray, live_view.STREAM, topics.VIZ_QOS),
-    (topics.PATH, Path, live_view.STREAM, topics.VIZ_QOS),
+    (topics.PATH, PathMsg, live_view.STREAM, topics.VIZ_QOS),
     (topics.ROBOT_DESCRIPTION, String, live_view.LATCHED, _LATCHED),
 )
+# (service, type) of each vehicle, callable from a client (the protocol's services)
+VEHICLE_SERVICES = ((topics.TRIGGER_GUST, TriggerGust), (topics.TRIGGER_DEFAULT_GUST, Trigger))
 SHARED_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
     (topics.TF, TFMessage, live_view.STREAM, _VOLATILE),
     (topics.TF_STATIC, TFMessage, live_view.LATCHED, _LATCHED),
@@ -130,8 +138,10 @@ class ViewNode(Node):
             self.server: Any = foxglove.start_server(
                 name="fuzzy_hover_control hover_view", host=live_view.VIEW_HOST,
                 port=self.settings.view_port,
-                capabilities=[Capability.Time, Capability.ClientPublish],
+                capabilities=[Capability.Time, Capability.ClientPublish, Capability.Services],
                 server_listener=self._listener, supported_encodings=["cdr"],
+                services=[self._service(foxglove, live_view.vehicle_topic(ns, name), srv)
+                          for ns in vehicles for name, srv in VEHICLE_SERVICES],
                 context=self._fox, message_backlog_size=live_view.CLIENT_BACKLOG)
         except RuntimeError as exc:
             why = live_view.port_problem(self.settings.view_port) or str(exc)
@@ -189,6 +199,36 @@ class ViewNode(Node):
         else:
             self._subs.append(self.create_subscription(msg_type, relay.topic, callback, qos,
                                                        raw=True))
+
+    def _service(self, foxglove, name: str, srv) -> Any:
+        """A service of the server that calls the ROS service ``name`` with the client's
+        request (on an SDK thread, waiting for the node's executor to take the reply)."""
+        pkg, short = srv.__module__.split(".")[0], srv.__name__
+        text = (Path(get_package_share_directory(pkg)) / "srv" / f"{short}.srv").read_text()
+        request, response = live_view.service_parts(text)
+        full = f"{pkg}/srv/{short}"
+
+        def part(suffix: str, body: str) -> Any:
+            return foxglove.websocket.MessageSchema(encoding="cdr", schema=foxglove.Schema(
+                name=f"{full}_{suffix}", encoding="ros2msg", data=body.encode()))
+
+        client = self.create_client(srv, name)
+
+        def handler(call) -> bytes:
+            if not client.service_is_ready():
+                raise RuntimeError(f"service {name} is not available")
+            done = threading.Event()
+            future = client.call_async(deserialize_message(bytes(call.payload), srv.Request))
+            future.add_done_callback(lambda _: done.set())
+            if not done.wait(live_view.SERVICE_TIMEOUT_S):
+                client.remove_pending_request(future)
+                raise RuntimeError(f"no reply from {name} within {live_view.SERVICE_TIMEOUT_S:g} s")
+            return serialize_message(future.result())
+
+        return foxglove.websocket.Service(
+            name=name, schema=foxglove.websocket.ServiceSchema(
+                name=full, request=part("Request", request), response=part("Response", response)),
+            handler=handler)
 
     def _on_clock(self, msg: Clock) -> None:
         self._clock_ns = stamp_to_ns(msg.clock)
