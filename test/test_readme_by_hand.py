@@ -4,12 +4,19 @@ Each line is typed into a shell of its own ("each in its own terminal") that
 has done the block's first line, ``source env.sh``, in a ROS domain of this
 test's own. The three ``ros2 run`` keep running; the rest are checked for
 their output and for what they change in the nodes.
+
+The workspace's ``ros2`` runs as ROS 2's own does without a warm daemon
+(``ROS2_WHEEL_AS_ROS2CLI=1``: a topic's type looked up in 0.5 s of discovery, a
+node within ``--timeout``), with both cores kept busy by two spinning
+processes: the block must not depend on a lucky discovery.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import signal
+import sys
 import subprocess
 import time
 from pathlib import Path
@@ -63,7 +70,6 @@ class Terminal:
 
     def stop(self) -> None:
         if self.proc.poll() is None:
-            import os
             os.killpg(self.proc.pid, signal.SIGINT)
             try:
                 self.proc.wait(10)
@@ -79,19 +85,19 @@ def test_the_block_is_the_one_this_test_knows():
         "ros2 run quad_sim sim_node --ros-args --params-file config/hover.yaml",
         "ros2 run fuzzy_hover_control controller_node --ros-args --params-file config/hover.yaml",
         "ros2 run quad_sim disturbance_node --ros-args --params-file config/hover.yaml",
-        "ros2 topic echo /altitude",
+        "ros2 topic echo /altitude hover_msgs/msg/Altitude",
         'ros2 topic pub --once /altitude_setpoint std_msgs/msg/Float64 "{data: 3.0}"',
         'ros2 service call /trigger_gust hover_msgs/srv/TriggerGust "{speed_m_s: 6.5, duration_s: 2.0}"',
         "ros2 service call /trigger_default_gust std_srvs/srv/Trigger",
-        "ros2 param set /controller_node controller pid",
-        "ros2 param describe /controller_node target_altitude_m",
+        "ros2 param set --timeout 10 /controller_node controller pid",
+        "ros2 param describe --timeout 10 /controller_node target_altitude_m",
     ]
 
 
 def readme_describe_output() -> str:
     """The README's ``text`` block after the by-hand block: what the describe line prints."""
     text = (ROOT / "README.md").read_text()
-    after = text.split("ros2 param describe /controller_node target_altitude_m\n```", 1)[1]
+    after = text.split("ros2 param describe --timeout 10 /controller_node target_altitude_m\n```", 1)[1]
     return after.split("```text\n", 1)[1].split("```", 1)[0]
 
 
@@ -103,12 +109,35 @@ def _first_message(echoed: str) -> dict:
     raise AssertionError(f"no message in {echoed!r}")
 
 
+AS_ROS2CLI = {"ROS2_WHEEL_AS_ROS2CLI": "1"}
+
+
+def test_as_ros2cli_an_untyped_echo_gives_up_after_the_short_window():
+    """What the block must not rely on: without a type, echo has 0.5 s of discovery."""
+    domain, lock = reserve_domain()
+    try:
+        start = time.monotonic()
+        out = subprocess.run(["ros2", "topic", "echo", "/not_published"],
+                             env={**domain_env(domain), **AS_ROS2CLI}, capture_output=True,
+                             text=True, timeout=60)
+        elapsed_s = time.monotonic() - start
+    finally:
+        lock.close()
+    assert (out.returncode, out.stdout, out.stderr) == (
+        1, "WARNING: topic [/not_published] does not appear to be published yet\n",
+        "Could not determine the type for the passed topic\n")
+    assert elapsed_s < 5.0  # the workspace's own wait for a topic is 5 s
+
+
 def test_readme_by_hand_verbatim(tmp_path):
     domain, lock = reserve_domain()
-    env = domain_env(domain)
+    env = {**domain_env(domain), **AS_ROS2CLI}
     lines = readme_block()
     assert lines[0] == "source env.sh"
     terminals: list[Terminal] = []
+    # both cores busy for the whole block, as on the machine where the untyped echo failed
+    burners = [subprocess.Popen([sys.executable, "-c", "while True: pass"], start_new_session=True)
+               for _ in range(2)]
 
     def run(line: str) -> Terminal:
         terminal = Terminal(line, env, tmp_path / f"terminal-{len(terminals)}.log")
@@ -154,6 +183,9 @@ def test_readme_by_hand_verbatim(tmp_path):
         for node in (sim, controller, disturbance, echo):
             assert node.proc.poll() is None, node.output()[-2000:]
     finally:
+        for burner in burners:
+            burner.kill()
+            burner.wait(10)
         for terminal in reversed(terminals):
             terminal.stop()
         lock.close()

@@ -31,6 +31,12 @@ POLL_S = 0.02
 SPIN_SLICE_S = 0.1     # the longest one spin waits in C: Python sees Ctrl-C between slices
 REPLY_WAIT_S = 2.0     # a request unanswered this long is sent again (when that is safe)
 CALL_TIMEOUT_S = 10.0  # a service call without a reply for this long gives up
+# ROS2_WHEEL_AS_ROS2CLI=1: look a topic's type or a node up as ROS 2's own command line
+# does when no daemon has heard the graph yet: in what a direct node heard within
+# DISCOVERY_S (its spin time), a node within --timeout, and no longer. The README's
+# by-hand test runs its block so, on busy cores: a line that works only after a lucky
+# discovery fails there as it does on a stock install.
+AS_ROS2CLI = os.environ.get("ROS2_WHEEL_AS_ROS2CLI") == "1"
 
 
 @contextmanager

@@ -15,7 +15,8 @@ from rclpy.parameter import (get_parameter_value, parameter_dict_from_yaml_file,
                              parameter_value_to_python)
 
 from ros2_wheel.convert import dump_yaml
-from ros2_wheel.graph import CommandError, absolute, call_service, command_node, find_node
+from ros2_wheel.graph import (AS_ROS2CLI, CommandError, absolute, call_service, command_node,
+                              find_node)
 from ros2_wheel.verbs import VERBS as ALL_VERBS
 from ros2_wheel import arguments
 
@@ -100,8 +101,10 @@ def _call(node: Node, srv_type: Any, service: str, request: Any) -> Any:
 
 def _target(node: Node, args: argparse.Namespace) -> str:
     full = absolute(args.node_name)
-    # No daemon knows the graph already: give discovery its few seconds.
-    if not find_node(node, full, max(float(args.timeout), NODE_WAIT_S)):
+    # No daemon knows the graph already: give discovery its few seconds (as ROS 2's
+    # command line, graph.AS_ROS2CLI: --timeout alone).
+    wait_s = float(args.timeout) if AS_ROS2CLI else max(float(args.timeout), NODE_WAIT_S)
+    if not find_node(node, full, wait_s):
         raise CommandError("Node not found")
     return full
 

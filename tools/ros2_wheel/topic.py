@@ -15,8 +15,9 @@ from rclpy.qos import QoSDurabilityPolicy, QoSPresetProfiles, QoSProfile, QoSRel
 
 from ros2_wheel import convert
 from ros2_wheel import arguments
-from ros2_wheel.graph import (CommandError, add_qos_arguments, add_spin_time, command_node,
-                              discover, executor_of, qos_from_args, qos_overridden, wait_for)
+from ros2_wheel.graph import (AS_ROS2CLI, DISCOVERY_S, CommandError, add_qos_arguments,
+                              add_spin_time, command_node, discover, executor_of, qos_from_args,
+                              qos_overridden, wait_for)
 from ros2_wheel.typenames import UnknownType, message_class
 from ros2_wheel.verbs import VERBS as ALL_VERBS
 
@@ -148,8 +149,9 @@ def _topics(node: Node, include_hidden: bool = True) -> dict[str, list[str]]:
 
 
 def _await_topic(node: Node, topic: str) -> Optional[list[str]]:
-    """The topic's types once discovered (waiting up to TOPIC_WAIT_S), else None."""
-    wait_for(lambda: topic in _topics(node), TOPIC_WAIT_S)
+    """The topic's types once discovered (waiting up to TOPIC_WAIT_S; as ROS 2's command
+    line, graph.AS_ROS2CLI: DISCOVERY_S), else None."""
+    wait_for(lambda: topic in _topics(node), DISCOVERY_S if AS_ROS2CLI else TOPIC_WAIT_S)
     return _topics(node).get(topic)
 
 
