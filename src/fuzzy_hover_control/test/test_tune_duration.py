@@ -37,8 +37,10 @@ def flown(monkeypatch):
 
 
 def _one_error_line(capsys) -> str:
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1, err
+    """The refusal: one error line on stderr (beside any progress notes there), no data."""
+    out = capsys.readouterr()
+    err = [line for line in out.err.strip().splitlines() if line.startswith("[hover_tune] error")]
+    assert len(err) == 1 and out.out == "", (err, out.out)
     return err[0]
 
 
@@ -59,7 +61,7 @@ def test_altitude_tuning_flies_every_scenario_cut(tmp_path, flown, capsys):
     assert {name for name, _ in flown} == {"hover_8m_gust", "step_1m"}
     assert {d for _, d in flown} == {1.5}
     assert "--duration 1.5 s cuts hover_8m_gust (30 s) before its gust at 15 s: flown without it" \
-        in capsys.readouterr().out
+        in capsys.readouterr().err
 
 
 def test_altitude_robust_term_refuses_a_cut_before_its_drawn_gusts(tmp_path, flown, capsys):
@@ -86,7 +88,7 @@ def test_position_tuning_cuts_the_guard(tmp_path, flown, capsys):
     header = out.read_text()
     assert "tuned on position_hold_wind (1 s) (guard: early_step, 1 s)" in header
     assert "early_step (1 s): settling" in header
-    assert "cuts position_hold_wind (30 s) before its gust at 15 s" in capsys.readouterr().out
+    assert "cuts position_hold_wind (30 s) before its gust at 15 s" in capsys.readouterr().err
 
 
 def test_position_tuning_refuses_a_cut_before_the_guards_step(tmp_path, flown, capsys):
@@ -111,14 +113,17 @@ def test_altitude_sweep_flies_the_cut_scenario(flown, capsys):
     assert tune.main(["--robustness", "--draws", "1", "--duration", "18.5", "--workers", "1",
                       "--tuned", str(CONFIG / "fuzzy_pd_tuned.yaml")]) == 0
     assert flown and {f for f in flown} == {("hover_8m_gust", 18.5)}
-    assert "hover_8m_gust cut to 18.5 s" in capsys.readouterr().out
+    out = capsys.readouterr()
+    assert "hover_8m_gust cut to 18.5 s" in out.out  # the table's header
+    # stdout is the table alone (`--markdown > table.md`); progress went to stderr
+    assert "[hover_tune]" not in out.out and "[hover_tune] pid: 1 draws in" in out.err
 
 
 def test_position_sweep_flies_the_cut_scenario(flown, capsys):
     assert tune.main(["--robustness", "--controller", "position", "--draws", "1",
                       "--duration", "0.5", "--workers", "1"]) == 0
     assert flown and {f for f in flown} == {("position_hold_wind", 0.5)}
-    assert "cuts position_hold_wind (30 s) before its gust at 15 s" in capsys.readouterr().out
+    assert "cuts position_hold_wind (30 s) before its gust at 15 s" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf"])

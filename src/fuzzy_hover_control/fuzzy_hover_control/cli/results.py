@@ -98,7 +98,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     if readme.is_file():
         replace_block(readme, RESULTS, block)
         replace_block(readme, PARAMS, parameters_markdown())
-        print(f"[hover_results] updated {readme} and docs/")
+        print(f"[hover_results] updated {readme} and docs/", file=sys.stderr)
     else:
         print(block)
     return 0

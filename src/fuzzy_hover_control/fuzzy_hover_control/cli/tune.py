@@ -67,7 +67,8 @@ def one_line(exc: BaseException) -> str:
 
 
 def say(msg: str) -> None:
-    print(f"[hover_tune] {msg}", flush=True)
+    """Progress and notes go to stderr: stdout carries the data (tables, Markdown)."""
+    print(f"[hover_tune] {msg}", file=sys.stderr, flush=True)
 
 
 #: The options only position tuning reads (--controller fuzzy_position|cascade_pid).
