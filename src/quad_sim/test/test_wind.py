@@ -13,7 +13,7 @@ from scipy.integrate import quad
 from quad_sim.spec import specs
 from quad_sim.turbulence import DrydenTurbulence
 from quad_sim.wind import (
-    GUST_SHAPES, ConstantGust, GustLimits, GustRequestError, OneMinusCosineGust, Turbulence,
+    GUST_SHAPES, ConstantGust, GustLimits, GustRequestError, OneMinusCosineGust,
     WindField, describe, make_gust)
 
 
@@ -81,44 +81,6 @@ def test_profiles_are_immutable():
         g.speed_m_s = 5.0  # type: ignore[misc]
 
 
-def test_turbulence_is_deterministic_bounded_and_windowed():
-    a = Turbulence(seed=7, intensity_m_s=1.5, start_s=5.0, duration_s=100.0)
-    b = Turbulence(seed=7, intensity_m_s=1.5, start_s=5.0, duration_s=100.0)
-    c = Turbulence(seed=8, intensity_m_s=1.5, start_s=5.0, duration_s=100.0)
-    ts = np.linspace(5.0, 105.0, 20001, endpoint=False)
-    va = np.array([vz(a, t) for t in ts])
-    vb = np.array([vz(b, t) for t in reversed(ts)])[::-1]  # order of sampling does not matter
-    vc = np.array([vz(c, t) for t in ts])
-    assert np.array_equal(va, vb)
-    assert not np.allclose(va, vc)
-    assert np.max(np.abs(va)) <= 1.5
-    assert np.std(va) > 0.1  # not trivially zero
-    assert vz(a, 4.999) == 0.0 and vz(a, 105.0) == 0.0
-    assert a.velocity_at(50.0)[:2] == (0.0, 0.0)
-
-
-def test_turbulence_band_limited():
-    tb = Turbulence(seed=3, intensity_m_s=1.0, f_low_hz=0.1, f_high_hz=0.5)
-    fs, n = 20.0, 2 ** 14
-    ts = np.arange(n) / fs
-    v = np.array([vz(tb, t) for t in ts]) * np.hanning(n)
-    spec = np.abs(np.fft.rfft(v)) ** 2
-    freqs = np.fft.rfftfreq(n, 1.0 / fs)
-    assert spec[freqs > 1.0].sum() < 1e-6 * spec.sum()
-
-
-def test_turbulence_zero_intensity_and_validation():
-    tb = Turbulence(seed=1, intensity_m_s=0.0)
-    assert vz(tb, 3.0) == 0.0
-    assert tb.end_s == math.inf
-    for bad in (dict(intensity_m_s=-1.0), dict(intensity_m_s=float("nan")),
-                dict(n_components=0), dict(f_low_hz=2.0, f_high_hz=1.0), dict(f_low_hz=0.0)):
-        with pytest.raises(ValueError):
-            Turbulence(**{"seed": 1, "intensity_m_s": 1.0, **bad})
-    with pytest.raises(ValueError, match="seed"):
-        Turbulence(seed=1.5, intensity_m_s=1.0)  # type: ignore[arg-type]
-
-
 # --------------------------------------------------------------------------- field
 
 def test_field_overlap_adds_and_clips():
@@ -158,7 +120,7 @@ def test_field_active_prune_clear_transitions():
 
 def test_field_transitions_skip_infinite_end():
     field = WindField()
-    field.add(Turbulence(seed=0, intensity_m_s=1.0, start_s=2.0))
+    field.add(DrydenTurbulence("moderate", seed=0, start_s=2.0))
     assert field.transitions() == [2.0]
     assert field.prune(1e9) == 0
 
@@ -224,7 +186,7 @@ def test_make_gust_paper_case_and_describe():
     c = make_gust(-4.0, 3.0, "one_minus_cosine")
     assert isinstance(c, OneMinusCosineGust)
     assert describe(c) == "downward gust of 4.0 m/s (1-cosine, peak) from t=0.00 s for 3.00 s"
-    assert "turbulence" in describe(Turbulence(seed=0, intensity_m_s=1.0))
+    assert "turbulence" in describe(DrydenTurbulence("moderate", seed=0))
 
 
 NAN, INF = float("nan"), float("inf")
