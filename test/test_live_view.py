@@ -198,10 +198,14 @@ def test_a_foxglove_client_decodes_what_dds_delivers_stamp_for_stamp(ros, hover_
     in_window = [s for s in altitude if stamps[0] <= s <= stamps[-1]]
     assert len(seen_alt) * 4 < len(in_window), (len(seen_alt), len(in_window))
     # sim time: the server's time is the sim's /clock, and messages carry it as their time
-    end = max(altitude)
+    # (the view's latest /clock when it relayed the sample: a step or two from the sample's
+    # own stamp, either way, never wall time, which is some 1.8e18 ns)
+    end = max(altitude) + 500_000_000
     times = [int(e["time"]) for e in events if e["event"] == "time"]
-    assert times and all(0 < t <= end for t in times)
-    assert all(0 < int(m["timestamp"]) <= end for m in seen_alt)
+    assert times and all(0 <= t <= end for t in times)
+    for m in seen_alt:
+        stamp = _ns(m["msg"]["header"]["stamp"])
+        assert abs(int(m["timestamp"]) - stamp) <= 500_000_000, (stamp, m["timestamp"])
 
 
 @pytest.mark.ros
@@ -412,3 +416,33 @@ def test_a_gust_triggered_through_the_protocol_blows_and_a_bad_one_is_refused(ro
                  if e["event"] == "serviceResponse")["msg"]
     assert reply["accepted"] is False and reply["message"].startswith("refused: "), reply
     assert "speed" in reply["message"]
+
+
+def test_controller_parameters_through_the_protocol_with_the_nodes_refusals(ros, hover_yaml):
+    """The protocol's parameters: a set inside its range takes, one outside it is refused
+    with the node's reason (a warning status) and the value stays."""
+    from rcl_interfaces.srv import GetParameters
+
+    folder = foxglove_client()
+    port = free_port()
+    ros.start("hover_view", "-p", f"view_port:={port}")
+    ros.start("controller_node", params_file=hover_yaml)
+    probe = ros.node.create_client(GetParameters, "/controller_node/get_parameters")
+    ros.spin_until(probe.service_is_ready, 60.0, "the controller's parameter services")
+
+    key = "/controller_node.target_altitude_m"
+    client = Client(folder, port, 6.0, [], env={"PARAMS": json.dumps({
+        "set": [{"name": key, "value": 3.5}, {"name": key, "value": 20000.0}], "get": [key]})})
+    ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
+    events = client.events()
+    statuses = [e for e in events if e["event"] == "status"]
+    assert len(statuses) == 1, "".join(client.raw)[-3000:]
+    # JSON has no 20000.0 apart from 20000: the node gets the number and says why not
+    assert statuses[0]["message"] == (f"parameter {key} = 20000 refused: parameter "
+                                      "'target_altitude_m' = 20000 is outside its range [0, 10000] m")
+    got = [e for e in events if e["event"] == "parameterValues" and e["id"] == "get"]
+    assert got and got[-1]["parameters"] == [{"name": key, "value": 3.5, "type": "float64"}], got
+
+    future = probe.call_async(GetParameters.Request(names=["target_altitude_m"]))
+    ros.spin_until(future.done, 10.0, "the controller's own answer")
+    assert future.result().values[0].double_value == 3.5

@@ -14,6 +14,8 @@
 // the message, encoded by MessageWriter, every 0.2 s (the protocol's client publish).
 // With CALL='{"service":...,"request":{...}}' set, it calls that advertised service once
 // and prints {"event":"serviceResponse","msg":{...}} or {"event":"serviceCallFailure",...}.
+// With PARAMS='{"set":[{"name":...,"value":...}],"get":[names]}' set, it sets those
+// parameters, then gets those named, printing each parameterValues and status message.
 "use strict";
 const { FoxgloveClient } = require("@foxglove/ws-protocol");
 const { parse } = require("@foxglove/rosmsg");
@@ -81,6 +83,15 @@ client.on("advertiseServices", (services) => {
 client.on("serviceCallResponse", ({ data }) => out({ event: "serviceResponse",
   msg: responseReader.readMessage(data) }));
 client.on("serviceCallFailure", (f) => out({ event: "serviceCallFailure", message: f.message }));
+const params = process.env.PARAMS ? JSON.parse(process.env.PARAMS) : null;
+client.on("serverInfo", () => {
+  if (!params) return;
+  if (params.set) client.setParameters(params.set, "set");
+  setTimeout(() => client.getParameters(params.get || [], "get"), 500);
+});
+client.on("parameterValues", ({ parameters, id }) => out({ event: "parameterValues", id,
+  parameters }));
+client.on("status", ({ level, message }) => out({ event: "status", level, message }));
 client.on("close", (e) => out({ event: "close", code: e && e.code }));
 
 if (process.env.PAUSE_AFTER_S) {

@@ -119,3 +119,13 @@ def test_a_srv_text_splits_into_the_request_and_response_schemas():
     assert live_view.service_parts("---\nbool success\n") == ("\n", "bool success\n")
     with pytest.raises(ValueError):
         live_view.service_parts("float64 a\n")
+
+
+def test_parameter_names_are_foxglove_bridges_node_dot_name():
+    key = live_view.parameter_key("/quad1/controller_node", "target_altitude_m")
+    assert key == "/quad1/controller_node.target_altitude_m"
+    assert live_view.split_parameter_key(key) == ("/quad1/controller_node", "target_altitude_m")
+    assert live_view.split_parameter_key("/controller_node.qos_overrides./x.depth") == (
+        "/controller_node", "qos_overrides./x.depth")
+    for bad in ("target_altitude_m", "/controller_node", "/controller_node.", "node.kp"):
+        assert live_view.split_parameter_key(bad) is None

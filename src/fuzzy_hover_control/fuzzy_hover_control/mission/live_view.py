@@ -39,7 +39,13 @@ Services (the protocol's ``services``): each vehicle's trigger_gust and
 trigger_default_gust, called with the client's CDR request; the reply (or
 ``no reply from ... within SERVICE_TIMEOUT_S``) goes back to that client.
 
-What the view does not do: no parameters from a client, no
+Parameters (the protocol's ``parameters``): each vehicle's controller_node,
+named ``/controller_node.NAME`` (``/quad1/controller_node.NAME``): listed, got and
+set through the node's own parameter services, so a value outside its range is
+refused as ``ros2 param set`` is, with the node's reason sent to the clients as a
+warning status; the value stays.
+
+What the view does not do: no
 authentication (it binds to 127.0.0.1 only), no serving of the Foxglove app, no
 remote access, no recording.
 """
@@ -263,6 +269,20 @@ def service_parts(srv_text: str) -> tuple[str, str]:
     if cut is None:
         raise ValueError("a .srv text has a '---' line between request and response")
     return "\n".join(lines[:cut]).strip() + "\n", "\n".join(lines[cut + 1:]).strip() + "\n"
+
+
+PARAMETER_NODE = "controller_node"  # the node whose live parameters a client may list, get and set
+
+
+def parameter_key(node: str, name: str) -> str:
+    """The protocol's name of a node's parameter, as foxglove_bridge spells it: ``/node.name``."""
+    return f"{node}.{name}"
+
+
+def split_parameter_key(key: str) -> Optional[tuple[str, str]]:
+    """(node, parameter) of a protocol name, or None when it names no node."""
+    node, dot, name = key.partition(".")
+    return (node, name) if dot and node.startswith("/") and name else None
 
 
 def port_problem(port: int, host: str = VIEW_HOST) -> Optional[str]:

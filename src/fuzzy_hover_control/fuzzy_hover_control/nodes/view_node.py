@@ -22,7 +22,11 @@ from ament_index_python.packages import get_package_share_directory
 from geometry_msgs.msg import PointStamped, PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
+from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
+from rclpy.parameter import Parameter as RosParameter
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -76,7 +80,7 @@ SHARED_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
 
 
 def _listener(base: type, cache: live_view.LatchedCache, inbox: live_view.ClientPublish,
-              warn) -> Any:
+              warn, parameters: "_Parameters") -> Any:
     """The server's callbacks (``base`` is the SDK's ServerListener; they run on SDK
     threads): subscriptions and client messages are noted, and the node's timer sends
     the latched messages and publishes the clients' on DDS."""
@@ -102,11 +106,77 @@ def _listener(base: type, cache: live_view.LatchedCache, inbox: live_view.Client
             with lock:
                 inbox.message(client.id, client_channel_id, bytes(data))
 
+        def on_get_parameters(self, client, param_names, request_id=None) -> list:
+            return parameters.get(param_names)
+
+        def on_set_parameters(self, client, params, request_id=None) -> list:
+            return parameters.set(params)
+
         def take(self) -> tuple[list[tuple[str, bytes]], list[tuple[live_view.Relay, bytes]]]:
             with lock:
                 return cache.due(), inbox.take()
 
     return Listener()
+
+
+def _wait(future, what: str):
+    """The result of an rclpy future completed by the node's executor (from an SDK thread)."""
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    if not done.wait(live_view.SERVICE_TIMEOUT_S):
+        raise RuntimeError(f"no reply from {what} within {live_view.SERVICE_TIMEOUT_S:g} s")
+    return future.result()
+
+
+class _Parameters:
+    """The controllers' live parameters for the protocol's get and set (SDK threads)."""
+
+    def __init__(self, node: Node, foxglove, nodes: list[str]) -> None:
+        self._fox = foxglove
+        self._node = node
+        self._clients = {name: AsyncParameterClient(node, name) for name in nodes}
+
+    def _native(self, key: str, value) -> Any:
+        py = parameter_value_to_python(value)
+        if value.type == ParameterType.PARAMETER_DOUBLE:  # 8.0 is no integer
+            return self._fox.Parameter(key, value=py, type=self._fox.ParameterType.Float64)
+        return self._fox.Parameter(key, value=list(py) if isinstance(py, (list, tuple)) else py)
+
+    def get(self, keys: list[str]) -> list:
+        out = []
+        for node, client in self._clients.items():
+            if not client.services_are_ready():
+                continue
+            if keys:
+                names = [n for k in keys if (split := live_view.split_parameter_key(k))
+                         and split[0] == node for n in (split[1],)]
+            else:
+                names = list(_wait(client.list_parameters(), f"{node}/list_parameters").result.names)
+            if not names:
+                continue
+            values = _wait(client.get_parameters(names), f"{node}/get_parameters").values
+            out += [self._native(live_view.parameter_key(node, n), v) for n, v in zip(names, values)]
+        return out
+
+    def set(self, params: list) -> list:
+        for p in params:
+            split = live_view.split_parameter_key(p.name)
+            client = self._clients.get(split[0]) if split else None
+            if split is None or client is None:
+                self._status(f"parameter {p.name}: the view sets only {', '.join(self._clients)}'s")
+                continue
+            value = p.get_value()
+            result = _wait(client.set_parameters([RosParameter(split[1], value=value)]),
+                           f"{split[0]}/set_parameters").results[0]
+            if not result.successful:
+                self._status(f"parameter {p.name} = {value!r} refused: {result.reason}")
+        return self.get([p.name for p in params])
+
+    def _status(self, message: str) -> None:
+        self._node.get_logger().warning(message)
+        server = getattr(self._node, "server", None)
+        if server is not None:
+            server.publish_status(message, self._fox.websocket.StatusLevel.Warning)
 
 
 class ViewNode(Node):
@@ -131,19 +201,22 @@ class ViewNode(Node):
                                         [(n, type_name(t), k) for n, t, k, _ in SHARED_TOPICS])
         self._inbox = live_view.ClientPublish(self._relays)
         self._client_pubs: dict[str, Any] = {}  # made on a client's first message, not before
+        self._live_params = _Parameters(self, foxglove, [
+            live_view.vehicle_topic(ns, live_view.PARAMETER_NODE) for ns in vehicles])
         self._listener = _listener(ServerListener, self._cache, self._inbox,
-                                   self.get_logger().warning)
+                                   self.get_logger().warning, self._live_params)
         self._fox = foxglove.Context()
         try:  # first: a busy port starts nothing else
             self.server: Any = foxglove.start_server(
                 name="fuzzy_hover_control hover_view", host=live_view.VIEW_HOST,
                 port=self.settings.view_port,
-                capabilities=[Capability.Time, Capability.ClientPublish, Capability.Services],
+                capabilities=[Capability.Time, Capability.ClientPublish, Capability.Services,
+                              Capability.Parameters],
                 server_listener=self._listener, supported_encodings=["cdr"],
                 services=[self._service(foxglove, live_view.vehicle_topic(ns, name), srv)
                           for ns in vehicles for name, srv in VEHICLE_SERVICES],
                 context=self._fox, message_backlog_size=live_view.CLIENT_BACKLOG)
-        except RuntimeError as exc:
+        except RuntimeError as exc:  # the SDK's bind error
             why = live_view.port_problem(self.settings.view_port) or str(exc)
             raise ConfigError(f"{why}: choose another with -p view_port:=N") from None
         self._clock_ns: Optional[int] = None
