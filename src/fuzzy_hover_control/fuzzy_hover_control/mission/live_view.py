@@ -18,17 +18,19 @@ Back-pressure policy (nothing the view or a client does can slow the sim):
   (default 60 Hz, by wall time: the newest sample is relayed once a period
   has passed since the last one relayed on that channel); ``full_rate: true``
   relays every sample. Latched topics and setpoints are never decimated.
-- A channel nobody subscribes to costs one check per sample (nothing is
-  copied to the server).
+- A channel nobody subscribes to costs its DDS callback and the SDK's check
+  (nothing is queued).
 - Each client has its own queue in the server, at most ``CLIENT_BACKLOG``
   messages; when a client lags (a paused socket, a slow link) the oldest
   queued messages are dropped, so what it gets when it reads again is the
-  newest message of each channel. The SDK sends from its own threads: a
-  stalled client never blocks the relay.
-- Latched topics (/tf_static, robot_description, the setpoints) are read with
-  transient-local QoS and their last message is kept, and sent again when a
-  client subscribes, so a client that connects after the sim started still
-  gets the URDF and the rotor frames.
+  newest messages (the queue is per client, not per channel: a busy channel
+  can push a quiet one's older messages out). The SDK sends from its own
+  threads: a stalled client never blocks the relay.
+- Latched topics (/tf_static, robot_description) are read with transient-local
+  QoS, their last messages are kept (:class:`LatchedCache`) and sent again when
+  a client subscribes, so a client that connects after the sim started still
+  gets the URDF and the rotor frames. The setpoints are read from latched and
+  plain writers alike (quad_sim.ros.inputs), and relayed as they come.
 
 Client publish (the protocol's ``clientPublish``): a client may publish on the
 inputs only (the setpoints, goal_pose, clicked_point), in cdr with the
@@ -45,9 +47,8 @@ set through the node's own parameter services, so a value outside its range is
 refused as ``ros2 param set`` is, with the node's reason sent to the clients as a
 warning status; the value stays.
 
-What the view does not do: no
-authentication (it binds to 127.0.0.1 only), no serving of the Foxglove app, no
-remote access, no recording.
+What the view does not do: no authentication (it binds to 127.0.0.1 only), no
+serving of the Foxglove app, no remote access, no recording.
 """
 
 from __future__ import annotations
