@@ -66,9 +66,13 @@ def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros
     assert ctrl.alive()
 
     # sim time: lockstep starts at 0, and every drawing carries the stamp of an odom sample
+    # (of those sent once the test's reader had matched: the lockstep sim waits for no test)
     stamps = [stamp_to_ns(a.markers[0].header.stamp) for a in markers]
     assert stamps == sorted(stamps) and stamps[-1] < 3600 * 10**9
-    assert all(s in odom_stamps for s in stamps)
+    ros.spin_until(lambda: bool(odom_stamps) and max(odom_stamps) >= stamps[-1], 30.0,
+                   "the odom of the last drawing (another reader of this test's)")
+    heard = [s for s in stamps if s >= min(odom_stamps)]
+    assert heard and all(s in odom_stamps for s in heard), sorted(set(heard) - odom_stamps)[:10]
     span_s = (stamps[-1] - stamps[0]) * 1e-9
     assert len(stamps) - 1 == pytest.approx(span_s * scene.DRAW_RATE_HZ, abs=1)
 
@@ -86,7 +90,7 @@ def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros
     assert last["mode"].text == "control"
     assert math.dist(tail, SETPOINT) < 0.5     # drawn at the vehicle, held near its setpoint
 
-    path = paths[-1]
+    path = next(m for m in reversed(paths) if stamp_to_ns(m.header.stamp) <= max(odom_stamps))
     assert path.header.frame_id == "world" and stamp_to_ns(path.header.stamp) in odom_stamps
     trail = [stamp_to_ns(p.header.stamp) for p in path.poses]
     assert 2 <= len(trail) <= scene.TRAIL_POINTS
