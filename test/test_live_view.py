@@ -446,3 +446,19 @@ def test_controller_parameters_through_the_protocol_with_the_nodes_refusals(ros,
     future = probe.call_async(GetParameters.Request(names=["target_altitude_m"]))
     ros.spin_until(future.done, 10.0, "the controller's own answer")
     assert future.result().values[0].double_value == 3.5
+
+
+def test_a_lockstep_mission_with_the_view_is_the_same_as_without(ros, tmp_path):
+    """--lockstep --record --view: the sim never waits for the view (it is no recorder), the
+    run ends by itself, and its trace is the one a run without the view flies."""
+    traces = {}
+    for view in (False, True):
+        out_dir = tmp_path / f"view-{view}"
+        cmd = ["hover_bringup", "--scenario", "step_1m", "--duration", "1", "--lockstep",
+               "--record", "--quiet", "--out", str(out_dir)]
+        cmd += ["--view", "--view-port", str(free_port())] if view else []
+        run = subprocess.run(cmd, env=ros.env, capture_output=True, text=True, timeout=180)
+        assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+        assert "warning" not in run.stdout, run.stdout[-3000:]
+        traces[view] = (out_dir / "altitude-fuzzy_pd.csv").read_text()
+    assert traces[True] == traces[False]
