@@ -187,3 +187,19 @@ def test_command_line_tools_import_without_ros(tool):
         # a package's own modules under quad_sim.ros that need rclpy
         assert not (name.startswith("quad_sim.ros.") and name not in ROS_FREE_CONTRACT), \
             f"importing {tool} imports {name}"
+
+
+# A module of the packages imported inside a function only for one of these reasons; every
+# other package-internal import sits at module top, so the imports show the real graph.
+LAZY_INTERNAL = {
+    "quad_sim.ros": "imports rclpy: the command-line tools run without it (headless, tuner)",
+    "fuzzy_hover_control.mission.recorder": "imports rclpy and mcap",
+    "fuzzy_hover_control.mission.plots": "imports matplotlib, optional on a stock install",
+}
+
+
+def test_package_internal_imports_sit_at_module_top_but_for_a_stated_reason():
+    lazy = [(name, mod) for name, imports in IMPORTS.items() for mod, at_top in imports
+            if not at_top and _internal(mod)
+            and not any(mod == p or mod.startswith(p + ".") for p in LAZY_INTERNAL)]
+    assert lazy == [], f"imported inside a function without a reason in LAZY_INTERNAL: {lazy}"

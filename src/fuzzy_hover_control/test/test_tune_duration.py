@@ -9,9 +9,10 @@ import pytest
 import yaml
 
 from fuzzy_hover_control.cli import tune
-from fuzzy_hover_control.mission import position_mission, robustness
+from fuzzy_hover_control.mission import position_mission, position_robustness, robustness
 from fuzzy_hover_control.mission.scenario import load_scenario
 from fuzzy_hover_control.mission.tuning import cost
+from fuzzy_hover_control.mission.tuning import position as tuning_position
 
 CONFIG = Path(__file__).resolve().parents[3] / "config"
 
@@ -29,7 +30,9 @@ def flown(monkeypatch):
             return real(scenario, *a, **kw)
         monkeypatch.setattr(module, name, wrapper)
 
-    spy(position_mission, "fly_run")     # position tuning, its guards, the position sweep
+    # fly_run where each caller looks it up: position tuning and its guards, the position sweep
+    for module in (position_mission, tuning_position, position_robustness):
+        spy(module, "fly_run")
     spy(cost, "simulate")                # the altitude tuner's batches
     spy(tune, "fly")                     # the altitude preset's verification lines
     spy(robustness, "simulate")          # the altitude sweep

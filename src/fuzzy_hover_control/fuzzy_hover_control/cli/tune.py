@@ -57,6 +57,10 @@ from fuzzy_hover_control.mission.headless import fly
 from fuzzy_hover_control.mission.params_file import find_config_dir, load_preset, preset_text, vehicle_params
 from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 from fuzzy_hover_control.mission.tuning import scenario_cost
+from fuzzy_hover_control.flight.controllers import FuzzyPDParams
+from fuzzy_hover_control.mission import position_tuning, robustness
+from fuzzy_hover_control.mission.headless import evaluate
+from fuzzy_hover_control.mission.report import table
 
 EXIT_INTERRUPTED = 130
 
@@ -211,9 +215,7 @@ def _metrics_lines(params, scenarios, quad) -> list[str]:
 
 def compare(scenarios, tuned_path: Path, quad, docs: Path) -> int:
     """Tuned vs paper-faithful vs baselines (headless.fly), table and figures."""
-    from fuzzy_hover_control.mission.headless import evaluate
     from fuzzy_hover_control.mission.plots import plot_mission
-    from fuzzy_hover_control.mission.report import table
     runs = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", {}),
             "fuzzy_pd (tuned)": ("fuzzy_pd", load_preset(tuned_path)),
             "pd (loop shaping)": ("pd", {}), "pid": ("pid", {})}
@@ -236,7 +238,6 @@ def base_structure(args):
     Raises ValueError (naming the parameter) for an inconsistent structure."""
     import dataclasses
 
-    from fuzzy_hover_control.flight.controllers import FuzzyPDParams
     base = load_preset(args.start_from) if args.start_from is not None else FuzzyPDParams()
     over = {}
     if args.observer_bandwidth is not None:
@@ -380,7 +381,6 @@ def shorten(args, scenarios: list[Scenario]) -> tuple[list[Scenario], list[str]]
     ValueError (one line) where the cut would remove what the run measures: the
     altitude sweep's or the robustness term's drawn gusts. (A guard's step is
     checked where the guards are read, :func:`.position_tuning.guards_of`.)"""
-    from fuzzy_hover_control.mission import robustness
     d = args.duration
     lo, hi = robustness.RANGES["gust_start_s"]
     if args.robustness and args.controller == "fuzzy_pd":
@@ -408,7 +408,6 @@ def shorten(args, scenarios: list[Scenario]) -> tuple[list[Scenario], list[str]]
 
 def run_robustness(args, quad, executor) -> int:
     """--robustness: the Monte-Carlo table on stdout."""
-    from fuzzy_hover_control.mission import robustness
     tuned = args.tuned or args.out
     say(f"Monte-Carlo sweep of {args.draws} draws on {executor.describe()}")
     try:
@@ -477,7 +476,6 @@ def _write_preset(args, params, scenarios, quad, what: str, cmd: str, how: str, 
 
 def run_position(args, config, quad, argv) -> int:
     """--controller fuzzy_position|cascade_pid (tuning) or position (--robustness)."""
-    from fuzzy_hover_control.mission import position_tuning
     if args.budget < 1 or args.population < 5:
         print("[hover_tune] error: --budget must be >= 1 and --population >= 5", file=sys.stderr)
         return 2

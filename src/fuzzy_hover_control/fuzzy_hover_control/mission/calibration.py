@@ -20,6 +20,8 @@ from quad_sim.vehicle import QuadParams
 from fuzzy_hover_control.flight.controllers import make_controller
 from fuzzy_hover_control.mission.headless import evaluate, fly
 from fuzzy_hover_control.mission.scenario import Scenario
+from fuzzy_hover_control.mission.params_file import find_config_dir
+from fuzzy_hover_control.mission.scenario import load_scenario
 
 
 def gust_peak_m(scenario: Scenario, speed_m_s: float, kind: str = "fuzzy_pd",
@@ -41,8 +43,6 @@ def calibrate_gust_speed(scenario: Scenario, target_peak_m: float = 1.0,
 
 
 def main() -> int:
-    from fuzzy_hover_control.mission.scenario import load_scenario
-    from fuzzy_hover_control.mission.params_file import find_config_dir
 
     sc = load_scenario("hover_8m_gust", find_config_dir() / "scenarios")
     v = calibrate_gust_speed(sc)

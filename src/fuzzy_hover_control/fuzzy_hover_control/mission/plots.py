@@ -25,6 +25,8 @@ from quad_sim.vehicle import QuadParams  # noqa: E402
 
 from fuzzy_hover_control.mission.headless import Trace  # noqa: E402
 from fuzzy_hover_control.mission.scenario import Scenario  # noqa: E402
+from fuzzy_hover_control.flight.controllers import altitude_gain
+from fuzzy_hover_control.mission.position_metrics import tilt_rad, window_start_s
 
 
 def plot_mission(runs: Mapping[str, Trace], scenario: Scenario, path: Path,
@@ -74,7 +76,6 @@ def plot_position(runs: Mapping, scenario: Scenario, path: Path,
                   title: Optional[str] = None) -> Path:
     """x, y, z, tilt and the position error (from the hold window on) of each
     run (a PositionTrace) against time."""
-    from fuzzy_hover_control.mission.position_metrics import tilt_rad, window_start_s
     fig, axes = plt.subplots(5, 1, figsize=(9, 11.5), sharex=True,
                              gridspec_kw={"height_ratios": [1, 1, 1, 1, 1.2]})
     g, tb = scenario.gust, scenario.turbulence
@@ -133,7 +134,6 @@ def plot_position(runs: Mapping, scenario: Scenario, path: Path,
 def plot_linear_analysis(path: Path, quad: Optional[QuadParams] = None,
                          kp_rad_s_per_m: float = 66.7, kd_rad_per_m: float = 100.0) -> Path:
     """Root locus and unit-step response of P and PD on G(s) = 4 nu / s^2."""
-    from fuzzy_hover_control.flight.controllers import altitude_gain
 
     k = altitude_gain(quad if quad is not None else QuadParams())  # 4 nu [m/s^2 per rad/s]
     gains = np.linspace(0.0, 2.0 * kp_rad_s_per_m, 400)

@@ -33,6 +33,10 @@ from quad_sim.vehicle import QuadParams
 from fuzzy_hover_control.mission.position_flight import Faults, PositionTrace, fly_position
 from fuzzy_hover_control.mission.position_metrics import COLUMNS, PositionMetrics, evaluate_position
 from fuzzy_hover_control.mission.scenario import Scenario, wind_of
+from fuzzy_hover_control.flight import position
+from fuzzy_hover_control.flight.controllers import make_controller
+from fuzzy_hover_control.flight.position import POSITION_CONTROLLER_KINDS
+from fuzzy_hover_control.mission.position_flight import AltitudeHold
 
 __all__ = ["RUNS", "ALTITUDE_ONLY", "label_of", "scenario_faults", "make_run_controller",
            "fly_run", "table", "write_csv", "node_parameters", "nest", "evaluate_all",
@@ -73,13 +77,10 @@ def make_run_controller(kind: str, gains: Mapping[str, Any], quad: QuadParams):
     controller (``fuzzy_pd``, ``pd``, ``pid``) in the altitude-only adapter.
     ``gains`` maps a kind to its parameters (field values as a params file
     gives them, :func:`.params_file.controller_gains`; or the params object)."""
-    from fuzzy_hover_control.flight import position
     if kind in position.POSITION_CONTROLLER_KINDS:
         g = gains.get(kind)
         return position.make_position_controller(
             kind, nest(g) if isinstance(g, Mapping) and g else g if g else None, quad)
-    from fuzzy_hover_control.flight.controllers import make_controller
-    from fuzzy_hover_control.mission.position_flight import AltitudeHold
     return AltitudeHold(make_controller(kind, gains.get(kind, {}), quad))
 
 
@@ -191,7 +192,6 @@ def node_parameters(scenario: Scenario) -> dict[str, dict[str, Any]]:
 
 def is_position_run(scenario: Scenario, controller: str) -> bool:
     """A position-mode report: the scenario holds position, or a position controller was asked for."""
-    from fuzzy_hover_control.flight.position import POSITION_CONTROLLER_KINDS
     return scenario.hold == "position" or controller in POSITION_CONTROLLER_KINDS
 
 

@@ -40,6 +40,7 @@ from fuzzy_hover_control.mission import robustness
 from fuzzy_hover_control.mission.parallel import Executor
 from fuzzy_hover_control.mission.position_metrics import evaluate_position
 from fuzzy_hover_control.mission.scenario import Scenario
+from fuzzy_hover_control.mission.position_mission import fly_run, make_run_controller, scenario_faults
 
 __all__ = ["RANGES", "PositionDraws", "draw", "NoisyPose", "fly_draw", "sweep", "summarize",
            "table"]
@@ -131,8 +132,6 @@ def fly_draw(task: tuple) -> dict[str, Any]:
     """One task: (kind, make, scenario, quad, draw row, draw index, seed) ->
     the run's metrics (a dict). ``make(quad)`` builds the controller
     (None: ``make_run_controller(kind, {}, quad)``)."""
-    from fuzzy_hover_control.mission.position_mission import (fly_run, make_run_controller,
-                                                              scenario_faults)
     kind, make, scenario, quad, row, index, seed = task
     ctl = make(quad) if make is not None else make_run_controller(kind, {}, quad)
     noisy = NoisyPose(ctl, row["noise_std_m"], row["delay_steps"], seed * 1_000_003 + index)

@@ -18,6 +18,7 @@ from fuzzy_hover_control.mission.position_mission import nest
 from fuzzy_hover_control.mission.scenario import Scenario, load_scenario
 from fuzzy_hover_control.mission.tuning import position_space
 from fuzzy_hover_control.mission.tuning.position import PositionTuneSettings, run_and_write
+from fuzzy_hover_control.flight.position import make_position_controller
 
 __all__ = ["main", "preset_gains", "make_from_gains", "robustness_runs"]
 
@@ -29,7 +30,6 @@ def preset_gains(path: Path, kind: str) -> dict:
 
 def make_from_gains(kind: str, gains: dict, quad: QuadParams):
     """A position controller from a preset's gains (picklable through functools.partial)."""
-    from fuzzy_hover_control.flight.position import make_position_controller
     return make_position_controller(kind, gains or None, quad)
 
 

@@ -59,6 +59,7 @@ from fuzzy_hover_control.mission.parallel import Executor
 from fuzzy_hover_control.mission.fleet import Perturbations, metrics_of, saturation_switches, simulate
 from fuzzy_hover_control.flight.controllers import FuzzyPDParams
 from fuzzy_hover_control.mission.scenario import GustSpec, Scenario
+from fuzzy_hover_control.flight.controllers import PDParams, PIDParams
 
 __all__ = ["RANGES", "draw", "sweep", "sweep_tasks", "fly_task", "join", "summarize",
            "default_scenario", "controllers",
@@ -205,7 +206,6 @@ PAPER_SETS_WITH_OBSERVER = FuzzyPDParams(observer_bandwidth_rad_s=10.0,
 
 def controllers(tuned_path: Optional[Path]) -> dict[str, tuple[str, Any]]:
     """Label -> (kind, params) of the swept controllers."""
-    from fuzzy_hover_control.flight.controllers import PDParams, PIDParams
     out: dict[str, tuple[str, Any]] = {"fuzzy_pd (paper-faithful)": ("fuzzy_pd", FuzzyPDParams()),
            "fuzzy_pd (paper sets + observer)": ("fuzzy_pd", PAPER_SETS_WITH_OBSERVER)}
     if tuned_path is not None and Path(tuned_path).is_file():

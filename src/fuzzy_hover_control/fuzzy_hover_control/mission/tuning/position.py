@@ -51,6 +51,8 @@ from fuzzy_hover_control.mission.parallel import Executor, split
 from fuzzy_hover_control.mission.position_metrics import PositionMetrics, evaluate_position
 from fuzzy_hover_control.mission.scenario import Scenario
 from fuzzy_hover_control.mission.tuning.evolution import DifferentialEvolution
+from fuzzy_hover_control.mission.position_mission import fly_run, scenario_faults
+from fuzzy_hover_control.mission.position_robustness import NoisyPose
 
 __all__ = ["PositionSpace", "PositionCostWeights", "PositionTuneSettings", "position_cost",
            "evaluate_points", "tune_position"]
@@ -134,7 +136,6 @@ class PositionTuneSettings:
 
 def _fly_points(task: tuple) -> list[tuple[float, dict]]:
     """One task: (space, points, scenario, guards, quad, weights, dt_s) -> [(cost, numbers)]."""
-    from fuzzy_hover_control.mission.position_mission import fly_run
     space, points, scenario, guards, quad, weights, dt_s = task
     out = []
     for x in points:
@@ -166,12 +167,9 @@ def _robust_run(space: PositionSpace, x, scenario: Scenario, quad: QuadParams,
     """The robustness term's flight (see the module doc)."""
     import dataclasses as dc
 
-    from fuzzy_hover_control.mission.position_mission import fly_run
-    from fuzzy_hover_control.mission.position_robustness import NoisyPose
     ctl = NoisyPose(space.make(np.asarray(x), quad), weights.robust_noise_std_m,
                     weights.robust_delay_steps, seed=weights.robust_turbulence_seed)
     plant = dc.replace(quad, mass_kg=quad.mass_kg * weights.robust_mass_scale)
-    from fuzzy_hover_control.mission.position_mission import scenario_faults
     f = scenario_faults(scenario)
     f = f._replace(rotor_thrust_scale=tuple(a * b for a, b in zip(f.rotor_thrust_scale,
                                                                     weights.robust_rotor_scale)))

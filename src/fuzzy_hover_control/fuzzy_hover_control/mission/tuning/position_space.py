@@ -44,6 +44,9 @@ from quad_sim.vehicle import QuadParams
 
 from fuzzy_hover_control.mission.tuning.position import PositionSpace
 from fuzzy_hover_control.mission.tuning.space import _part, _part5
+from fuzzy_hover_control.flight.position import (CascadePIDParams, FuzzyPositionParams,
+                                                 HorizontalFuzzyParams, TiltFuzzyParams,
+                                                 VerticalFuzzyParams, make_position_controller)
 
 __all__ = ["FUZZY_DIMS", "FUZZY_BASE", "PID_DIMS", "SPACES", "fuzzy_params", "pid_params", "space_of",
            "preset_values", "preset_text"]
@@ -68,7 +71,6 @@ FUZZY_DIMS = (
 )
 def _fuzzy_base():
     """:data:`FUZZY_BASE`: the defaults with the observer and both feed-forwards on."""
-    from fuzzy_hover_control.flight.position import FuzzyPositionParams
     return dataclasses.replace(FuzzyPositionParams(), observer_bandwidth_rad_s=10.0,
                                disturbance_feedforward=True,
                                torque_feedforward_bandwidth_rad_s=10.0)
@@ -109,8 +111,6 @@ def _group(cls, part_p, part_d):
 
 def fuzzy_params(x, base=None):
     """FuzzyPositionParams of a point of :data:`FUZZY_DIMS` (``base``: the rest)."""
-    from fuzzy_hover_control.flight.position import (FuzzyPositionParams, HorizontalFuzzyParams,
-                                                     TiltFuzzyParams, VerticalFuzzyParams)
     v = _decode(FUZZY_DIMS, x)
     hkp, hb, kn, ko, hkd, hdb, vkp, vb, vkd, vdb, tkp, tb, tkd, tdb, hki, vki = v
 
@@ -136,7 +136,6 @@ def _fuzzy_x0() -> tuple:
     """The defaults' point: each part's universe r and S (three spanning sets,
     the linear map S/r: slope S/r, breakpoint r); the horizontal knee halfway
     on the same line; no I parts."""
-    from fuzzy_hover_control.flight.position import FuzzyPositionParams
     p = FuzzyPositionParams()
     h, v, t = p.horizontal.parts(), p.vertical.parts(), p.tilt.parts()
     lg = math.log10
@@ -149,7 +148,6 @@ def _fuzzy_x0() -> tuple:
 
 def pid_params(x, base=None):
     """CascadePIDParams of a point of :data:`PID_DIMS` (``base``: the rest)."""
-    from fuzzy_hover_control.flight.position import CascadePIDParams
     v = _decode(PID_DIMS, x)
     names = [name[len("log10_"):] for name, *_ in PID_DIMS]
     return dataclasses.replace(base if base is not None else CascadePIDParams(),
@@ -157,19 +155,16 @@ def pid_params(x, base=None):
 
 
 def _pid_x0() -> tuple:
-    from fuzzy_hover_control.flight.position import CascadePIDParams
     p = CascadePIDParams()
     x = [math.log10(getattr(p, name[len("log10_"):])) for name, *_ in PID_DIMS]
     return tuple(float(np.clip(a, lo, hi)) for a, (_, lo, hi, _) in zip(x, PID_DIMS))
 
 
 def _make_fuzzy(x, quad: QuadParams):
-    from fuzzy_hover_control.flight.position import make_position_controller
     return make_position_controller("fuzzy_position", fuzzy_params(x, FUZZY_BASE), quad)
 
 
 def _make_pid(x, quad: QuadParams):
-    from fuzzy_hover_control.flight.position import make_position_controller
     return make_position_controller("cascade_pid", pid_params(x), quad)
 
 
