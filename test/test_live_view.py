@@ -462,3 +462,40 @@ def test_a_lockstep_mission_with_the_view_is_the_same_as_without(ros, tmp_path):
         assert "warning" not in run.stdout, run.stdout[-3000:]
         traces[view] = (out_dir / "altitude-fuzzy_pd.csv").read_text()
     assert traces[True] == traces[False]
+
+
+def test_every_vehicle_of_a_fleet_is_served_with_its_own_frames(ros, hover_yaml):
+    """namespaces:=quad1,quad2: each vehicle's channels, and /tf_static (one latched message
+    per sim, each with its own frames) sent whole to a client that subscribes later."""
+    from std_msgs.msg import String
+
+    from quad_sim.ros import topics
+
+    folder = foxglove_client()
+    urdf = {}
+    for ns in ("quad1", "quad2"):
+        ros.node.create_subscription(String, f"/{ns}/robot_description",
+                                     lambda m, ns=ns: urdf.__setitem__(ns, m.data),
+                                     topics.RECORD_LATCHED_QOS)
+    port = free_port()
+    ros.start("hover_view", "-p", f"view_port:={port}", "-p", "namespaces:=quad1,quad2")
+    for ns in ("quad1", "quad2"):
+        ros.start("sim_node", "-r", f"__ns:=/{ns}", "-r", f"/clock:=/{ns}/clock",
+                  params_file=hover_yaml, name=f"{ns}-sim")
+    ros.spin_until(lambda: len(urdf) == 2, 60.0, "both sims' robot_description")
+    ros.spin_for(1.0)  # the view's latched readers have them too (same discovery, same host)
+
+    client = Client(folder, port, 3.0, ["/tf_static", "/quad2/robot_description"])
+    ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
+    events = client.events()
+    channels = {c["topic"] for e in events if e["event"] == "advertise" for c in e["channels"]}
+    for ns in ("quad1", "quad2"):
+        assert {f"/{ns}/altitude", f"/{ns}/pose", f"/{ns}/robot_description",
+                f"/{ns}/controller_state"} <= channels
+    assert "/altitude" not in channels and {"/tf", "/tf_static"} <= channels
+    static = [e["msg"] for e in events if e["event"] == "message" and e["topic"] == "/tf_static"]
+    parents = {t["header"]["frame_id"] for m in static for t in m["transforms"]}
+    assert parents == {"quad1/base_link", "quad2/base_link"}, "".join(client.raw)[-2000:]
+    got = [e["msg"]["data"] for e in events
+           if e["event"] == "message" and e["topic"] == "/quad2/robot_description"]
+    assert got and got[0] == urdf["quad2"] != urdf["quad1"]

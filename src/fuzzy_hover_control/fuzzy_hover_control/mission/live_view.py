@@ -18,6 +18,9 @@ Back-pressure policy (nothing the view or a client does can slow the sim):
   (default 60 Hz, by wall time: the newest sample is relayed once a period
   has passed since the last one relayed on that channel); ``full_rate: true``
   relays every sample. Latched topics and setpoints are never decimated.
+  Messages carry the sim time of the view's latest /clock (0 before the
+  first), and the streams are relayed from the first /clock on, so the app's
+  timeline is sim time throughout.
 - A channel nobody subscribes to costs its DDS callback and the SDK's check
   (nothing is queued).
 - Each client has its own queue in the server, at most ``CLIENT_BACKLOG``

@@ -52,7 +52,11 @@ _VOLATILE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=live_view.READER_D
 _LATCHED_STREAM = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=live_view.READER_DEPTH,
                              reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-_LATCHED = topics.TF_STATIC_QOS  # tf2_ros's static broadcaster and robot_state_publisher's
+# what tf2_ros's static broadcaster and robot_state_publisher offer, with room for one
+# latched message per vehicle's sim (a depth of 1 kept only the last of a fleet's /tf_static)
+_LATCHED = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=live_view.MAX_LATCHED,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # (topic, type, kind, QoS; None: latched and plain writers, quad_sim.ros.inputs)
 VEHICLE_TOPICS: tuple[tuple[str, Any, str, Optional[QoSProfile]], ...] = (
@@ -219,7 +223,10 @@ class ViewNode(Node):
         except RuntimeError as exc:  # the SDK's bind error
             why = live_view.port_problem(self.settings.view_port) or str(exc)
             raise ConfigError(f"{why}: choose another with -p view_port:=N") from None
-        self._clock_ns: Optional[int] = None
+        # sim time of the latest /clock: the log time of every message relayed, so the app's
+        # timeline is sim time; 0 (the sim's t = 0) until the first, and streams wait for it
+        self._clock_ns = 0
+        self._have_clock = False
         self._subs: list[Any] = []
         self._channels: dict[str, Any] = {}
         by_name = {type_name(t): t for _, t, _, _ in (*VEHICLE_TOPICS, *SHARED_TOPICS)}
@@ -256,7 +263,7 @@ class ViewNode(Node):
             gate = live_view.Decimator(self._rate)
 
             def callback(data: bytes) -> None:
-                if gate.due():
+                if self._have_clock and gate.due():
                     log(data, log_time=self._clock_ns)
         elif relay.kind == live_view.LATCHED:
             keep = self._cache.keep
@@ -305,6 +312,7 @@ class ViewNode(Node):
 
     def _on_clock(self, msg: Clock) -> None:
         self._clock_ns = stamp_to_ns(msg.clock)
+        self._have_clock = True
         if self._clock_gate.due():
             self.server.broadcast_time(self._clock_ns)
 
