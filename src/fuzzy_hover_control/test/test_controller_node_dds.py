@@ -31,8 +31,10 @@ pytestmark = pytest.mark.dds
 
 HOVER = hover_rotor_speed_rad_s(QuadParams())
 FAILSAFE = HOVER - 20.0  # hover.yaml: failsafe_margin_rad_s = 20 -> 850.26 rad/s
+# altitude mode holds no x, y: those two setpoint fields are NaN there by definition
+XY_SETPOINT = ("setpoint_x_m", "setpoint_y_m")
 STATE_FLOATS = [name for name, kind in ControllerState.get_fields_and_field_types().items()
-                if kind == "double"]
+                if kind == "double" and name not in XY_SETPOINT]
 
 
 class Recorder:
@@ -72,7 +74,9 @@ def stamp_key(stamp) -> tuple[int, int]:
 
 
 def state_is_finite(s: ControllerState) -> bool:
-    return all(math.isfinite(getattr(s, f)) for f in STATE_FLOATS)
+    """Every number finite, and the x, y setpoint NaN (altitude mode)."""
+    return (all(math.isfinite(getattr(s, f)) for f in STATE_FLOATS)
+            and all(math.isnan(getattr(s, f)) for f in XY_SETPOINT))
 
 
 # --------------------------------------------------------------- with sim_node
