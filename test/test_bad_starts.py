@@ -41,7 +41,11 @@ def test_output_folder_that_cannot_be_created(ros, tmp_path, where):
     out = _bringup(ros, "--headless", "--duration", "1", "--out", str(target))
     assert out.returncode == 2
     line = _one_line(out)
-    assert line.startswith(f"[hover_bringup] error: output folder {target} cannot be written: ")
+    if where == "a file":  # refused by the argument's own check, before anything is read
+        assert line == (f"hover_bringup: error: argument --out: invalid value: '{target}' (a folder "
+                        f"that is writable or can be made: {target} is not a folder)")
+    else:  # a place that looks writable until a folder is made there
+        assert line.startswith(f"[hover_bringup] error: output folder {target} cannot be written: ")
 
 
 @pytest.mark.parametrize("problem", ["missing", "a folder"])

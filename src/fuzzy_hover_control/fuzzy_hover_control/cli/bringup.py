@@ -111,7 +111,7 @@ RULES = (
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="hover_bringup", description=(__doc__ or "").split("\n\n")[0],
+    ap = arguments.Parser(prog="hover_bringup", description=(__doc__ or "").split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=(__doc__ or "").partition("Examples::")[2])  # -OO: no __doc__
     ap.add_argument("--scenario", default="hover_8m_gust",

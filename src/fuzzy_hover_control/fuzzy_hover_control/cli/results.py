@@ -87,7 +87,7 @@ def replace_block(readme: Path, markers: tuple[str, str], block: str) -> None:
 
 
 def main(argv: Optional[list[str]] = None) -> int:
-    ap = argparse.ArgumentParser(prog="hover_results", description=(__doc__ or "").partition("\n")[0])
+    ap = arguments.Parser(prog="hover_results", description=(__doc__ or "").partition("\n")[0])
     ap.add_argument("--root", type=arguments.writable_dir, default=Path.cwd(),
                     help="repository root (default: .)")
     args = ap.parse_args(argv)

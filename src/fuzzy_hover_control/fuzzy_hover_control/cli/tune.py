@@ -104,7 +104,7 @@ RULES = (
 
 
 def parse_args(argv: Optional[list[str]]) -> argparse.Namespace:
-    ap = argparse.ArgumentParser(prog="hover_tune", description=(__doc__ or "").split("\n\n")[0],
+    ap = arguments.Parser(prog="hover_tune", description=(__doc__ or "").split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=(__doc__ or "").partition("Examples::")[2])  # -OO: no __doc__
     ap.add_argument("--scenario", action="append", type=SCENARIO,

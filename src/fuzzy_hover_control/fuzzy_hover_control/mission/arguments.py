@@ -26,9 +26,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
-__all__ = ["ArgType", "Refused", "Together", "int_in", "number_in", "text", "readable_file",
+__all__ = ["Parser", "ArgType", "Refused", "Together", "int_in", "number_in", "text", "readable_file",
            "writable_dir", "writable_file", "or_default", "ros_namespace", "check_together", "given",
            "without_value"]
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse's parser whose refusal is one line, ``prog: error: message``, exit
+    status 2, without the usage block before it (``--help`` shows the usage): every
+    bad start of the suite's tools is one line."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 class Refused(ValueError):

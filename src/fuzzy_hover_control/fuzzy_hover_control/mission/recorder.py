@@ -382,7 +382,7 @@ RULES = (
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """hover_record's options (the part of the command line before ``--ros-args``)."""
-    ap = argparse.ArgumentParser(prog="hover_record", description=main.__doc__)
+    ap = arguments.Parser(prog="hover_record", description=main.__doc__)
     ap.add_argument("mcap", type=arguments.writable_file, help="output file (.mcap)")
     ap.add_argument("--namespaces", nargs="+", default=[""], type=arguments.ros_namespace,
                     help="vehicle namespaces ('' for none; default: none)")
