@@ -10,7 +10,6 @@ README.md.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
 from pathlib import Path
