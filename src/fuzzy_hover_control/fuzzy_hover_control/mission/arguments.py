@@ -24,7 +24,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional, Sequence
+from typing import Callable, NoReturn, Optional, Sequence
 
 __all__ = ["Parser", "ArgType", "Refused", "Together", "int_in", "number_in", "text", "readable_file",
            "writable_dir", "writable_file", "or_default", "ros_namespace", "check_together", "given",
@@ -36,7 +36,7 @@ class Parser(argparse.ArgumentParser):
     status 2, without the usage block before it (``--help`` shows the usage): every
     bad start of the suite's tools is one line."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
