@@ -144,12 +144,13 @@ def test_a_setpoint_published_mid_run_is_in_the_trace_and_measured_as_a_second_s
     from quad_sim.ros import topics
 
     out_dir = tmp_path / "run"
-    pub = ros.node.create_publisher(Float64, f"/{topics.ALTITUDE_SETPOINT}", topics.PLAIN_QOS)
     proc = _bringup(ros, "--scenario", "step_1m", "--duration", "8", "--lockstep",
                     "--out", str(out_dir))
     lines: list[str] = []
     try:
         lines = _wait_for_sim_time(proc, 2.0, 120.0)
+        # made now: a publisher of the mission's topics before the start is refused (exit 4)
+        pub = ros.node.create_publisher(Float64, f"/{topics.ALTITUDE_SETPOINT}", topics.PLAIN_QOS)
         ros.spin_until(lambda: pub.get_subscription_count() >= 1, 30.0, "the controller's reader")
         pub.publish(Float64(data=2.0))
         rest, _ = proc.communicate(timeout=240.0)
