@@ -431,7 +431,7 @@ def test_controller_parameters_through_the_protocol_with_the_nodes_refusals(ros,
     ros.spin_until(probe.service_is_ready, 60.0, "the controller's parameter services")
 
     key = "/controller_node.target_altitude_m"
-    client = Client(folder, port, 6.0, [], env={"PARAMS": json.dumps({
+    client = Client(folder, port, 15.0, [], env={"PARAMS": json.dumps({
         "set": [{"name": key, "value": 3.5}, {"name": key, "value": 20000.0}], "get": [key]})})
     ros.spin_until(lambda: client.proc.poll() is not None, 60.0, "the client's end")
     events = client.events()

@@ -81,7 +81,9 @@ def add_arguments(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("load", help=VERBS["load"], description=VERBS["load"])
     _node_arguments(p)
-    p.add_argument("parameter_file", type=arguments.readable_file, help="Parameter file")
+    # read when loading, so a missing file is ros2cli's `cannot load FILE: ...` (exit 1)
+    p.add_argument("parameter_file", type=arguments.text("a parameter file (read when loading)"),
+                   help="Parameter file")
     p.add_argument("--no-use-wildcard", action="store_true",
                    help="Do not load parameters in the '/**' namespace into the node")
     p.set_defaults(run=run_load)

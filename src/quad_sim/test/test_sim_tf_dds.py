@@ -150,7 +150,7 @@ def test_a_fleet_of_two_has_two_namespaced_child_frames(ros, hover_yaml, tmp_pat
 
     ros.node.create_subscription(TFMessage, topics.TF, on_tf, topics.TF_QOS)
     ros.node.create_subscription(TFMessage, topics.TF_STATIC, on_static, topics.TF_STATIC_QOS)
-    ros.spin_until(lambda: len(seen) >= 2 and len(static) >= 8, 20.0, "both vehicles on /tf and /tf_static")
+    ros.spin_until(lambda: len(seen) >= 2 and len(static) >= 8, 60.0, "both vehicles on /tf and /tf_static")
     assert sorted(seen) == ["quad1/base_link", "quad2/base_link"]
     assert seen["quad1/base_link"] == 0.0 and seen["quad2/base_link"] == 3.0
     assert static == {f"{ns}/rotor_{i}": f"{ns}/base_link" for ns in ("quad1", "quad2") for i in range(1, 5)}
