@@ -24,7 +24,8 @@ import dataclasses
 import math
 from typing import Any, Optional, Protocol, Tuple, Union
 
-import numpy as np
+
+from quad_sim.turbulence import _number
 
 Vec3 = Tuple[float, float, float]
 
@@ -47,13 +48,7 @@ class WindProfile(Protocol):
         ...
 
 
-def _check_finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name}: expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: must be finite, got {value!r}")
-    return value
+_check_finite = _number  # a finite number, or ValueError naming the field (as Dryden's inputs)
 
 
 def _check_window(start_s: Any, duration_s: Any) -> None:
