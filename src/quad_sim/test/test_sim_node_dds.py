@@ -282,10 +282,14 @@ class ClimbThenSilence:
 
     def __init__(self, climb_ns: int = 500_000_000):
         self.climb_ns, self.t0 = climb_ns, None
+        self.last_sent_wall_s = math.inf  # monotonic time of the last command sent
 
     def __call__(self, stamp_ns, z, vz):
         self.t0 = stamp_ns if self.t0 is None else self.t0
-        return 950.0 if stamp_ns - self.t0 < self.climb_ns else None
+        if stamp_ns - self.t0 >= self.climb_ns:
+            return None
+        self.last_sent_wall_s = time.monotonic()
+        return 950.0
 
 
 def test_stale_policy_hover_holds_vertical_speed_min_sinks_hold_keeps_climbing(ros, hover_yaml,
@@ -300,7 +304,12 @@ def test_stale_policy_hover_holds_vertical_speed_min_sinks_hold_keeps_climbing(r
     The window starts from the sim's own line, not from the last command
     sent: on a busy machine this client answers late, and the sim (which
     times a command from its arrival) goes stale later (CI once measured
-    'min' at -1.9 m/s^2 with a window fixed 0.8 s after the first command)."""
+    'min' at -1.9 m/s^2 with a window fixed 0.8 s after the first command).
+    It is the sim's last line on the command, read once the throttle period
+    (2 s) has passed since this client's last command: a client that stalls
+    more than 0.2 s and then sends its backlog makes the sim go stale, fresh
+    and stale again, and the first line then precedes a climbing stretch
+    (CI once measured 'min' at +0.5 m/s^2 from the first line)."""
     policies = ("hover", "min", "hold")
     vehicles, laws, sims = {}, {}, {}
     for pol in policies:
@@ -315,17 +324,21 @@ def test_stale_policy_hover_holds_vertical_speed_min_sinks_hold_keeps_climbing(r
     stale_ns: dict[str, int] = {}
     said_rad_s: dict[str, float] = {}  # the rotor speed the line says the policy gives
 
+    said_s = 2.0 + 0.2 + 0.1  # throttle period + command timeout + margin [s]
+
     def window_ready():
         for pol in policies:
-            line = re.search(rf"no valid motor command for 0.2 s at t = ([0-9.]+) s: "
-                             rf"stale_command_policy {pol}, rotors at ([0-9.]+) rad/s",
-                             sims[pol].output())
-            if line is not None:
-                stale_ns[pol] = int(round(float(line.group(1)) * 1e9))
-                said_rad_s[pol] = float(line.group(2))
+            if time.monotonic() - laws[pol].last_sent_wall_s < said_s:
+                continue
+            lines = re.findall(r"no valid motor command for 0.2 s at t = ([0-9.]+) s: "
+                               rf"stale_command_policy {pol}, rotors at ([0-9.]+) rad/s"
+                               r"|(motor commands again)", sims[pol].output())
+            if lines and not lines[-1][2]:  # the last word is 'stale', not 'fresh'
+                stale_ns[pol] = int(round(float(lines[-1][0]) * 1e9))
+                said_rad_s[pol] = float(lines[-1][1])
         return len(stale_ns) == 3 and all(
             vehicles[p].samples[-1][0] >= stale_ns[p] + 700_000_000 for p in policies)
-    ros.spin_until(window_ready, 20.0, "each sim's stale line and 0.7 s of samples after it")
+    ros.spin_until(window_ready, 25.0, "each sim's last stale line and 0.7 s of samples after it")
     acc, model = {}, {}
     rotor_rad_s = {"hover": hover_rotor_speed_rad_s(P), "min": W_MIN, "hold": 950.0}
     for pol in policies:
