@@ -39,6 +39,33 @@ def test_this_stage_has_no_rclpy():
         import rclpy  # noqa: F401
 
 
+def _ros_free_test_modules() -> set[str]:
+    """The test modules conftest.py collects without ROS, by their path from the root."""
+    sys.path.insert(0, str(ROOT))
+    try:
+        from conftest import _NEEDS_ROS, _imports_ros_at_module_level
+    finally:
+        sys.path.remove(str(ROOT))
+    roots = [ROOT / "test", *sorted((ROOT / "src").glob("*/test"))]
+    return {str(p.relative_to(ROOT)) for root in roots for p in sorted(root.glob("test_*.py"))
+            if p.name not in _NEEDS_ROS and not _imports_ros_at_module_level(p)}
+
+
+def test_every_ros_free_test_module_imports_without_ros():
+    """Collecting the ROS-free suites with rclpy blocked imports each of their
+    modules (and what they import) on a Python without ROS; running them there
+    a second time would show nothing more, since test_architecture proves from
+    the source where rclpy may be imported, at module top or inside."""
+    expected = _ros_free_test_modules()
+    out = _run(sys.executable, "-m", "pytest", "--collect-only", "-q",
+               env={**_no_ros_env(), "HOVER_NO_ROS": "1"}, timeout=300)
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    collected = {line.split("::")[0] for line in out.stdout.splitlines() if "::" in line}
+    assert len(expected) > 40
+    assert collected == expected, (sorted(expected - collected), sorted(collected - expected))
+    assert "error" not in out.stdout.splitlines()[-1].lower(), out.stdout[-2000:]
+
+
 def test_hover_bringup_headless_without_ros(tmp_path):
     out = _run("hover_bringup", "--headless", "--scenario", "step_1m", "--duration", "2",
                "--out", str(tmp_path))
