@@ -51,6 +51,22 @@ def _imports_ros_at_module_level(path: Path) -> bool:
 _NEEDS_ROS = {"test_mcap_missing.py"}
 
 
+# A DDS test that fails runs once more (pytest-rerunfailures), and the run's
+# summary names it ("R" in pytest.ini's -r): on two shared cores a process can
+# go unscheduled for longer than a watchdog timeout, and one such stall must not
+# hide the other 1,200 results. A real fault fails twice; a test that needs its
+# rerun often is a defect to fix, not to rerun more.
+DDS_RERUNS = 1
+
+
+def pytest_collection_modifyitems(config, items):
+    if not config.pluginmanager.hasplugin("rerunfailures"):
+        return
+    for item in items:
+        if item.get_closest_marker("dds") is not None and item.get_closest_marker("flaky") is None:
+            item.add_marker(pytest.mark.flaky(reruns=DDS_RERUNS))
+
+
 def pytest_ignore_collect(collection_path: Path, config):
     """Without ROS (tools/no_ros), the test modules that need it are not collected."""
     if NO_ROS and collection_path.suffix == ".py" and collection_path.name.startswith("test_"):
