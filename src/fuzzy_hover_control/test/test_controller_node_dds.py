@@ -172,10 +172,10 @@ def test_failsafe_when_sim_stops_and_recovery(ros, hover_yaml):
     t_failsafe = state.times[-1]
     i_state, i_cmd = len(state.msgs) - 1, len(cmds.msgs)
     assert sim.wait(5.0) == 0, sim.output()[-2000:]
-    t_last_alt = alt.times[-1]
-    latency = t_failsafe - t_last_alt
-    # altitude_timeout_s 0.2 + watchdog period 0.02 s, plus scheduling jitter
-    assert 0.15 < latency < 0.5, f"failsafe {latency:.3f} s after the last altitude sample"
+    latency = t_failsafe - alt.times[-1]
+    # this client's receive times bound it from above only: its executor can take a
+    # backlog of altitude samples after the state that followed them
+    assert latency < 0.5, f"failsafe {latency:.3f} s after the last altitude sample"
     ros.spin_until(lambda: len(cmds.msgs) - i_cmd >= 5, 2.0, "failsafe commands at watchdog rate")
     for c in cmds.since(i_cmd):
         assert list(c.rotor_speeds_rad_s) == pytest.approx([FAILSAFE] * 4, abs=1e-9)
@@ -184,6 +184,9 @@ def test_failsafe_when_sim_stops_and_recovery(ros, hover_yaml):
     assert s.command_rad_s == pytest.approx(FAILSAFE) and not s.saturated
     ros.spin_until(lambda: ctrl.output().count("mode failsafe: no altitude for") > logged, 5.0,
                    "the failsafe logged")
+    # the controller's own clock: altitude_timeout_s 0.2 + watchdog period 0.02 s, plus jitter
+    age_s = float(ctrl.output().split("mode failsafe: no altitude for ")[-1].split(" s")[0])
+    assert 0.2 < age_s < 0.5, f"failsafe after {age_s:.3f} s without altitude"
     assert ctrl.output().count("mode failsafe") == logged + 1  # once, not per command
 
     ros.start("sim_node", params_file=hover_yaml)
