@@ -26,10 +26,10 @@ lint: build
 	$(WITH_ENV) python -m ruff check src test conftest.py bench tools
 	$(WITH_ENV) python -m mypy
 
-# pytest in two timed stages (tools/test_stages.py): the tests without DDS on a
+# pytest in two timed stages (tools/run_tests.py): the tests without DDS on a
 # worker per core, then the DDS tests one at a time.
 test: build lint peers
-	$(WITH_ENV) python tools/test_stages.py $(TEST_ARGS)
+	$(WITH_ENV) python tools/run_tests.py $(TEST_ARGS)
 	$(MAKE) --no-print-directory test-no-ros
 
 # On a Python where rclpy and the interface packages cannot be imported

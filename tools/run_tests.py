@@ -31,7 +31,7 @@ def workers() -> int:
     wanted = os.environ.get("HOVER_TEST_WORKERS", "")
     if wanted:
         if not wanted.isdigit() or int(wanted) < 1:
-            raise SystemExit(f"test_stages: HOVER_TEST_WORKERS={wanted!r} is not a whole number >= 1")
+            raise SystemExit(f"run_tests: HOVER_TEST_WORKERS={wanted!r} is not a whole number >= 1")
         return int(wanted)
     return max(1, min(MAX_WORKERS, os.cpu_count() or 1))
 

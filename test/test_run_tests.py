@@ -1,4 +1,4 @@
-"""tools/test_stages.py: `make test`'s two pytest stages and their exit status."""
+"""tools/run_tests.py: `make test`'s two pytest stages and their exit status."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture
 def stages(monkeypatch):
-    spec = importlib.util.spec_from_file_location("test_stages", ROOT / "tools" / "test_stages.py")
+    spec = importlib.util.spec_from_file_location("run_tests", ROOT / "tools" / "run_tests.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     monkeypatch.delenv("HOVER_TEST_WORKERS", raising=False)
