@@ -87,6 +87,7 @@
     failsafe_margin_rad_s: 20.0    # failsafe rotor speed = hover - margin: a slow descent
     watchdog_rate_hz: 50.0
     publish_state: true
+    draw_rate_hz: 20.0             # markers and path for RViz2 / Foxglove, in sim time; 0 = off
     min_valid_altitude_m: -1.0     # altitude samples outside [min, max] are glitches: failsafe
     max_valid_altitude_m: 1000.0
     accept_multiple_altitude_publishers: false  # a second altitude publisher is a fault: failsafe

@@ -25,6 +25,7 @@ pytestmark = [pytest.mark.dds, pytest.mark.slow]
 SETPOINT = (0.0, 0.0, 5.0)
 WIND = (3.0, 0.0, 0.0)
 SIM_SECONDS = 3.0
+DRAW_RATE_HZ = 25.0  # not the default 20: the parameter rules (odom comes at 50 Hz)
 
 
 def params(ros, node: str, **values) -> str:
@@ -50,7 +51,8 @@ def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros
               params_file=hover_yaml)
     ctrl = ros.start("controller_node", "--params-file",
                      params(ros, "controller_node", hold="position", target_x_m=x, target_y_m=y,
-                            target_altitude_m=z, altitude_timeout_s=0.5),
+                            target_altitude_m=z, altitude_timeout_s=0.5,
+                            draw_rate_hz=DRAW_RATE_HZ),
                      params_file=hover_yaml)
     ros.spin_until(lambda: wind.get_subscription_count() >= 2, 30.0,
                    "the sim and the controller reading wind")
@@ -74,7 +76,7 @@ def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros
     heard = [s for s in stamps if s >= min(odom_stamps)]
     assert heard and all(s in odom_stamps for s in heard), sorted(set(heard) - odom_stamps)[:10]
     span_s = (stamps[-1] - stamps[0]) * 1e-9
-    assert len(stamps) - 1 == pytest.approx(span_s * scene.DRAW_RATE_HZ, abs=1)
+    assert len(stamps) - 1 == pytest.approx(span_s * DRAW_RATE_HZ, abs=1)
 
     last = {m.ns: m for m in markers[-1].markers}
     assert set(last) == {"setpoint", "setpoint_yaw", "wind", "mode"}
@@ -96,3 +98,19 @@ def test_markers_and_path_arrive_in_sim_time_with_the_setpoint_wind_and_mode(ros
     assert 2 <= len(trail) <= scene.TRAIL_POINTS
     assert all(b - a == pytest.approx(1e9 / scene.TRAIL_RATE_HZ, abs=2e7) for a, b in zip(trail, trail[1:]))
     assert trail[-1] <= stamp_to_ns(path.header.stamp)
+
+
+@pytest.mark.parametrize("hold", ["altitude", "position"])
+def test_draw_rate_0_draws_nothing_and_reads_no_odom(ros, hover_yaml, hold):
+    """The drawing off: no markers or path publisher, no odom or wind reader
+    (what make bench compares with the drawing on)."""
+    ctrl = ros.start("controller_node", "--params-file",
+                     params(ros, "controller_node", hold=hold, draw_rate_hz=0.0),
+                     params_file=hover_yaml)
+    node = ros.node
+    ros.spin_until(lambda: node.count_publishers(topics.CONTROLLER_STATE) >= 1
+                   and node.count_subscribers(topics.ALTITUDE_SETPOINT) >= 1, 30.0,
+                   "controller_node's state publisher and setpoint reader")
+    assert node.count_publishers(topics.MARKERS) == 0 and node.count_publishers(topics.PATH) == 0
+    assert node.count_subscribers(topics.ODOM) == 0 and node.count_subscribers(topics.WIND) == 0
+    assert ctrl.alive()

@@ -14,8 +14,8 @@ nav_msgs/Path; the numbers are decided here, in world ENU [m]:
 * the trail: one point per ``1 / TRAIL_RATE_HZ`` of sim time, the last
   ``TRAIL_POINTS`` of them (a minute), so the message stays bounded.
 
-:class:`SimTicker` decimates by sim time: ``DRAW_RATE_HZ`` drawings a second of
-sim time whatever rate the samples come at.
+:class:`SimTicker` decimates by sim time: a given number of drawings a second
+of sim time (controller_node's ``draw_rate_hz``) whatever rate the samples come at.
 """
 
 from __future__ import annotations
@@ -27,7 +27,6 @@ from typing import NamedTuple, Optional, Sequence
 Vec3 = tuple[float, float, float]
 Rgba = tuple[float, float, float, float]
 
-DRAW_RATE_HZ = 20.0     # markers and path per second of sim time
 TRAIL_RATE_HZ = 10.0    # trail points per second of sim time
 TRAIL_POINTS = 600      # the trail's bound: 60 s at TRAIL_RATE_HZ
 WIND_ARROW_S = 0.2      # wind arrow length per speed [m per m/s]

@@ -8,10 +8,10 @@ from quad_sim import scene
 
 
 def test_ticker_draws_at_its_rate_of_sim_time_whatever_the_sample_rate():
-    for sample_hz in (50.0, 500.0, 333.0):
-        t = scene.SimTicker(scene.DRAW_RATE_HZ)
+    for rate_hz, sample_hz in ((20.0, 50.0), (20.0, 500.0), (20.0, 333.0), (7.0, 500.0)):
+        t = scene.SimTicker(rate_hz)
         n = sum(t.due(round(k * 1e9 / sample_hz)) for k in range(int(10 * sample_hz)))
-        assert n == pytest.approx(10 * scene.DRAW_RATE_HZ, abs=1)
+        assert n == pytest.approx(10 * rate_hz, abs=1)
     t = scene.SimTicker(20.0)
     assert t.due(0) and not t.due(0)          # a sample sent again is not drawn again
     with pytest.raises(ValueError):

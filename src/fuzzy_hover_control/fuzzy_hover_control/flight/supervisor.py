@@ -84,6 +84,10 @@ class ControllerSettings:
     watchdog_rate_hz: float = param(50.0, unit="Hz", doc="staleness check, and failsafe command "
                                     "rate while the altitude is stale", low=1.0, high=1000.0)
     publish_state: bool = param(True, unit="-", doc="publish controller_state with every command")
+    draw_rate_hz: float = param(20.0, unit="Hz", doc="publish markers and path (RViz2, Foxglove) "
+                                "this often in sim time, on the odom samples that start each "
+                                "period; 0 = off (no odom or wind reader either). Read once at "
+                                "start-up", low=0.0, high=500.0)
     min_valid_altitude_m: float = param(-1.0, unit="m", doc="altitude samples below this are "
                                         "implausible (failsafe, not flown on); the ground is 0",
                                         low=-1e4, high=1e4)
@@ -246,7 +250,7 @@ CONTROLLER_NODE = NodeSpec("controller_node", {
     "fuzzy_position": (FuzzyPositionParams, "fuzzy_position."),
     **{f"fuzzy_position.{name}": (cls, f"fuzzy_position.{name}.") for name, cls in AXIS_GROUPS.items()},
     "cascade_pid": (CascadePIDParams, "cascade_pid.")},
-    read_only=("hold",))
+    read_only=("hold", "draw_rate_hz"))
 
 
 def position_params(groups: Mapping[str, Any], kind: str) -> Any:

@@ -40,7 +40,7 @@ from quad_sim.ros.runner import main_for
 
 from fuzzy_hover_control.nodes.position_mode import PositionMode
 from fuzzy_hover_control.nodes.steering import steer_altitude
-from fuzzy_hover_control.nodes.visualization import Drawing
+from fuzzy_hover_control.nodes.visualization import drawing
 
 
 class ControllerNode(Node):
@@ -72,7 +72,8 @@ class ControllerNode(Node):
         # A latched setpoint reaches a controller started later, a plain `ros2 topic pub` too.
         subscribe_input(self, Float64, topics.ALTITUDE_SETPOINT, self._on_setpoint)
         steer_altitude(self, lambda: self.sup)  # RViz2's goal_pose and clicked_point: z alone
-        self._drawing = Drawing(self, lambda: ((0.0, 0.0, self.sup.setpoint_m), None, self.sup.mode))
+        self._drawing = drawing(self, self.sup.settings.draw_rate_hz,
+                                lambda: ((0.0, 0.0, self.sup.setpoint_m), None, self.sup.mode))
         self._watchdog: Optional[Timer] = None
         self._start_watchdog()
 

@@ -32,7 +32,7 @@ from quad_sim.ros.convert import imu_values, point_values, pose_values, stamp_to
 from quad_sim.ros.inputs import PublisherWatch, publisher_nodes, subscribe_input
 
 from fuzzy_hover_control.nodes.steering import frame_problem, steer_position
-from fuzzy_hover_control.nodes.visualization import Drawing
+from fuzzy_hover_control.nodes.visualization import drawing
 
 
 class PositionMode:
@@ -55,7 +55,7 @@ class PositionMode:
         subscribe_input(node, PointStamped, topics.POSITION_SETPOINT, self._on_setpoint)
         subscribe_input(node, Float64, topics.ALTITUDE_SETPOINT, self._on_altitude_setpoint)
         steer_position(node, lambda: self.sup, self._setpoint_log)
-        self.drawing = Drawing(node, self._drawn_state)
+        self.drawing = drawing(node, settings.draw_rate_hz, self._drawn_state)
         self._watchdog: Any = None
         self._start_watchdog()
         self._log_settings()

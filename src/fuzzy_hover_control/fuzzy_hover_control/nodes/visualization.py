@@ -4,8 +4,9 @@ The controller knows the setpoint and its mode; the vehicle's pose comes from
 ``odom`` (the sim sends it every ``odom_decimation`` steps, 50 Hz at the
 defaults: in altitude mode the controller reads no x, y otherwise) and the
 wind from ``wind``. A drawing goes out on the first odom sample of each period
-of :data:`quad_sim.scene.DRAW_RATE_HZ` in sim time, stamped with that sample's
+of the controller's ``draw_rate_hz`` in sim time, stamped with that sample's
 stamp; the sim's 500 Hz loop pays nothing but one more reader of its 50 Hz odom.
+At ``draw_rate_hz`` 0 there is no drawing and no reader (:func:`drawing`).
 Shapes and trail: :mod:`quad_sim.scene`; messages: :mod:`quad_sim.ros.markers`.
 """
 
@@ -29,13 +30,18 @@ from quad_sim.vehicle_frames import frame_prefix
 StateOf = Callable[[], tuple[tuple[float, float, float], Optional[float], str]]
 
 
+def drawing(node: Node, rate_hz: float, state: StateOf) -> Optional["Drawing"]:
+    """The vehicle's drawing at ``rate_hz`` of sim time, or None (no topics) at 0."""
+    return Drawing(node, rate_hz, state) if rate_hz > 0.0 else None
+
+
 class Drawing:
     """Subscribes odom and wind of ``node``'s vehicle, publishes its markers and path."""
 
-    def __init__(self, node: Node, state: StateOf) -> None:
+    def __init__(self, node: Node, rate_hz: float, state: StateOf) -> None:
         self._state = state
         self._prefix = frame_prefix(node.get_namespace())
-        self._ticker = scene.SimTicker(scene.DRAW_RATE_HZ)
+        self._ticker = scene.SimTicker(rate_hz)
         self._trail = scene.Trail()
         self._path = TrailPath(scene.TRAIL_POINTS)  # the same poses, serialized as they come
         self._wind_m_s = (0.0, 0.0, 0.0)

@@ -84,7 +84,7 @@ CONTROLLER_STATE = "controller_state"    # hover_msgs/ControllerState
 # "world" or empty), with quad_sim.ros.inputs.subscribe_input like the setpoints above
 GOAL_POSE = "goal_pose"
 CLICKED_POINT = "clicked_point"
-# What the mission means, drawn by controller_node (quad_sim.scene) at scene.DRAW_RATE_HZ of
+# What the mission means, drawn by controller_node (quad_sim.scene) at its draw_rate_hz of
 # sim time: visualization_msgs/MarkerArray (setpoint, wind at the vehicle, the controller's
 # mode) and nav_msgs/Path (the flown trail, bounded), frame "world". VIZ_QOS (reliable,
 # volatile) is matched by RViz2's displays (reliable or best effort) and Foxglove.
