@@ -14,6 +14,7 @@ import signal
 import subprocess
 import sys
 import time
+import timeit
 from pathlib import Path
 from typing import Optional
 
@@ -54,7 +55,16 @@ def machine() -> dict:
     except OSError:
         pass
     return {"nproc": os.cpu_count(), "cpu_model": model, "python": platform.python_version(),
-            "platform": platform.platform(), "load_avg_at_start": os.getloadavg()}
+            "platform": platform.platform(), "load_avg_at_start": os.getloadavg(),
+            "python_loop_ms": python_loop_ms()}
+
+
+def python_loop_ms() -> float:
+    """The host's speed for one Python thread now: ``sum(range(10**6))``, best of 5 [ms].
+
+    A shared VM's speed can move from day to day: the numbers of runs on different
+    days compare only beside this one."""
+    return 1e3 * min(timeit.repeat("sum(range(10**6))", number=1, repeat=5))
 
 
 # ------------------------------------------------------------------ domains

@@ -18,6 +18,7 @@ from __future__ import annotations
 import tempfile
 import time
 from pathlib import Path
+from typing import Optional
 
 from common import (HOVER_YAML, Domain, Proc, cpu_seconds, log, node_cmd, parse_timing, pct,
                     summarize_windows, write_overrides, rss_mb)
@@ -26,8 +27,12 @@ NODES = ("sim_node", "controller_node", "disturbance_node")
 STATS_PERIOD_S = 2.0
 
 
-def start_nodes(dom: Domain, tmp: Path, ns: str = "", stats_period_s: float = STATS_PERIOD_S) -> dict:
-    over = write_overrides(tmp / f"over-{ns or 'root'}.yaml", {"stats_period_s": stats_period_s})
+def start_nodes(dom: Domain, tmp: Path, ns: str = "", stats_period_s: float = STATS_PERIOD_S,
+                sim: Optional[dict] = None, controller: Optional[dict] = None) -> dict:
+    """The three nodes with config/hover.yaml, plus ``sim`` and ``controller`` parameters."""
+    extra = {"/**/controller_node": {"ros__parameters": controller}} if controller else None
+    over = write_overrides(tmp / f"over-{ns or 'root'}.yaml",
+                           {"stats_period_s": stats_period_s, **(sim or {})}, extra)
     env = dom.env()
     return {n: Proc(n, node_cmd(n, HOVER_YAML, over, ns=ns), env, tmp / f"{ns or 'root'}-{n}.log")
             for n in NODES}
@@ -173,6 +178,45 @@ def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.
     }
     log(f"nodes: A {res['timing_a']}, cpu {cpu_a}; latency {res['latency_ms']['arrival_diff']}")
     return res
+
+
+# What the nodes draw for RViz2 and Foxglove, and the parameters that turn it off.
+DRAWING_OFF = {"sim": {"tf_rate_hz": 0.0}, "controller": {"draw_rate_hz": 0.0}}
+
+
+def drawing_on_off(window_s: float = 12.0, rounds: int = 2, warmup_s: float = 3.0) -> dict:
+    """Issue 26 item 5: the sim's period and each node's CPU with /tf, markers and
+    path on (the defaults: tf_rate_hz 100, draw_rate_hz 20) and off, in one run:
+    ``rounds`` of each, alternated (on, off, on, off), fresh nodes for each window."""
+    tmp = Path(tempfile.mkdtemp(prefix="bench-drawing-"))
+    out: dict[str, list] = {"on": [], "off": []}
+    for k in range(2 * rounds):
+        variant = ("on", "off")[k % 2]
+        extra = DRAWING_OFF if variant == "off" else {}
+        logs = tmp / f"{k}-{variant}"
+        logs.mkdir()
+        with Domain() as dom:
+            procs = start_nodes(dom, logs, sim=extra.get("sim"), controller=extra.get("controller"))
+            lis = Listener(dom.id)
+            try:
+                lis.wait_graph()
+                lis.spin_for(warmup_s)
+                c0, w0, m0 = _cpu(procs), time.time(), time.monotonic()
+                time.sleep(window_s)
+                c1, w1, m1 = _cpu(procs), time.time(), time.monotonic()
+            finally:
+                lis.close()
+                for p in procs.values():
+                    p.stop()
+        period = [w for w in parse_timing(procs["sim_node"].output()) if not w["at_exit"]]
+        inside = [w for w in period if w0 + STATS_PERIOD_S * 0.9 <= w["wall"] <= w1 + 0.05]
+        before = [w for w in period if w["wall"] < w0 + STATS_PERIOD_S * 0.9]
+        out[variant].append({
+            "timing": summarize_windows(inside, STATS_PERIOD_S, before[-1]["missed"] if before else 0),
+            "cpu_pct": {n: 100.0 * (c1[n] - c0[n]) / (m1 - m0) for n in procs},
+            "window_s": round(m1 - m0, 2)})
+        log(f"drawing {variant}: {out[variant][-1]}")
+    return {"rounds": rounds, "off": DRAWING_OFF, **out, "logs": str(tmp)}
 
 
 if __name__ == "__main__":

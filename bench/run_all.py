@@ -55,8 +55,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="short windows, fewer N (~2 min)")
     ap.add_argument("--only", nargs="*",
-                    help="sections to run (floor nodes cli headless lockstep fuzzy scale growth parallel "
-                         "arguments)")
+                    help="sections to run (floor nodes drawing cli headless lockstep fuzzy scale growth "
+                         "parallel arguments)")
     ap.add_argument("--md-only", action="store_true",
                     help="rebuild results.md from results.json (and soak.json) without running")
     ap.add_argument("--out", type=Path, default=BENCH, help="folder for results.{json,md} and the plot")
@@ -83,14 +83,16 @@ def main(argv=None) -> int:
             for rr in reruns(old) if set(rr["sections"]) - set(args.only)] + [
             {"sections": args.only, "date": results["date"], "machine": results["machine"]}]
         results["date"], results["machine"] = old["date"], old["machine"]
-    want = set(args.only or ["floor", "nodes", "cli", "headless", "lockstep", "fuzzy", "scale", "growth",
-                             "parallel", "arguments"])
+    want = set(args.only or ["floor", "nodes", "drawing", "cli", "headless", "lockstep", "fuzzy", "scale",
+                             "growth", "parallel", "arguments"])
     t0 = time.monotonic()
     import floor, ros_nodes, ros2_cli, headless_speed, lockstep, fuzzy_infer, scale, growth  # noqa: E401
     if "floor" in want:
         _step(results, "floor", floor.run, q)
     if "nodes" in want:
         _step(results, "nodes", ros_nodes.run, *((8.0, 6.0) if q else (20.0, 12.0)))
+    if "drawing" in want:
+        _step(results, "drawing", ros_nodes.drawing_on_off, *((6.0, 1) if q else (12.0, 2)))
     if "cli" in want:
         _step(results, "cli", ros2_cli.run, 8.0 if q else 20.0)
     if "headless" in want:
@@ -271,6 +273,26 @@ def _nodes_rows(n: dict, fl: dict, T: dict) -> list:
              f"{n['listener']['altitude_received']} / {n['listener']['altitude_expected']}", "", "")]
 
 
+def _drawing_rows(d: dict, T: dict) -> list:
+    """Issue 26 item 5: /tf, markers and path on (the defaults) beside off, one run."""
+    def worst(variant: str, key: str) -> float:
+        return max(w["timing"].get(key, float("nan")) for w in d[variant])
+
+    def cpu(variant: str, node: str) -> float:
+        return max(w["cpu_pct"][node] for w in d[variant])
+    on_ok = (worst("on", "p99_ms_worst") <= T["p99_ms"]
+             and max(cpu("on", "sim_node"), cpu("on", "controller_node")) <= T["node_cpu_pct"])
+    return [("1b drawing on / off", f"sim period p99, worst window of {d['rounds']} x 2 runs "
+             "(on: tf_rate_hz 100, draw_rate_hz 20; off: both 0)",
+             f"{f(worst('on', 'p99_ms_worst'), 3)} / {f(worst('off', 'p99_ms_worst'), 3)} ms "
+             f"(median window {f(worst('on', 'p99_ms_median'), 3)} / "
+             f"{f(worst('off', 'p99_ms_median'), 3)})", "on: p99 <= 2.5 ms", ok(on_ok)),
+            ("", "CPU share of one core, on / off: sim; controller (the worst run)",
+             f"{cpu('on', 'sim_node'):.1f} / {cpu('off', 'sim_node'):.1f} %; "
+             f"{cpu('on', 'controller_node'):.1f} / {cpu('off', 'controller_node'):.1f} %",
+             "on: sim, controller <= 25 %", "")]
+
+
 def _headless_rows(h: dict, T: dict) -> list:
     """Item 3: the headless loop against RotorPy."""
     rp = h["rotorpy"]
@@ -405,10 +427,16 @@ def _header(r: dict) -> list:
     took = sum((r.get("section_wall_s") or {}).values())
     return [f"# Benchmarks ({r['mode']} run)", "",
             f"Date {r['date']}; machine: {m['nproc']} CPUs, {m['cpu_model']}, Python {m['python']}, "
-            f"load average at start {', '.join(f'{x:.2f}' for x in m['load_avg_at_start'])} "
-            "(a shared machine: other jobs run beside the benchmark, so ratios measured in this "
-            "same run are the numbers to quote).", "",
+            f"load average at start {', '.join(f'{x:.2f}' for x in m['load_avg_at_start'])}"
+            + _loop(m) + " (a shared machine: other jobs run beside the benchmark, so ratios measured "
+            "in this same run are the numbers to quote).", "",
             f"Reproduce: `{r['command']}` (or `{r['make']}`); sections took {took:.0f} s in all.", ""]
+
+
+def _loop(m: dict) -> str:
+    """The host's Python speed of the run, when it was measured (common.python_loop_ms)."""
+    ms = m.get("python_loop_ms")
+    return f", Python loop sum(range(10**6)) {ms:.1f} ms" if ms else ""
 
 
 def reruns(r: dict) -> list:
@@ -426,7 +454,8 @@ def _footer(r: dict) -> list:
     for rr in reruns(r):
         L += [f"Sections {', '.join(rr['sections'])} were re-run on {rr['date']} on "
               f"{rr['machine']['nproc']} CPUs, {rr['machine']['cpu_model']} (load average "
-              f"{', '.join(f'{x:.2f}' for x in rr['machine']['load_avg_at_start'])}); ratios within each "
+              f"{', '.join(f'{x:.2f}' for x in rr['machine']['load_avg_at_start'])}{_loop(rr['machine'])}); "
+              "ratios within each "
               "section are from one run.", ""]
     return L + ["Method notes: bench/README.md. Raw numbers: bench/results.json.", ""]
 
@@ -439,6 +468,7 @@ def markdown(r: dict) -> str:
     rows = []  # (item, measure, value, target, verdict)
     rows += _floor_rows(fl) if "pingpong_best" in fl else []
     rows += _nodes_rows(n, fl, T) if "timing_a" in n else []
+    rows += _drawing_rows(r["drawing"], T) if "on" in r.get("drawing", {}) else []
     rows += _cli_rows(c) if "B_echo_altitude" in c else []
     rows += _headless_rows(h, T) if "ours" in h else []
     rows += _lockstep_rows(lk, fl, T) if "runs" in lk else []
