@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import os
+import re
 import subprocess
 import sys
 
@@ -23,6 +24,20 @@ VEHICLES = 3
 DURATION_S = 5.0       # past the rise of the 8 m climb (rise 2.78 s, 90 % at about 3.1 s)
 SETPOINT_M = 8.0
 BUSY_LOOP = "while True: pass"
+
+
+# A node's line as the bringup forwards it: [quadN/node] [LEVEL] [wall time] [logger]: text
+NODE_LINE = re.compile(r"^\[(quad\d+)/(\w+)\] \[\w+\] \[(\d+\.\d+)\] \[[^]]+\]: (.*)$")
+
+
+def _events(lines: list[str], node: str, text: str) -> dict[str, list[float]]:
+    """Per vehicle, the log times [s] of ``node``'s lines that contain ``text``."""
+    out: dict[str, list[float]] = {}
+    for line in lines:
+        m = NODE_LINE.match(line)
+        if m and m.group(2) == node and text in m.group(4):
+            out.setdefault(m.group(1), []).append(float(m.group(3)))
+    return out
 
 
 def _max_altitude_m(path) -> float:
@@ -41,11 +56,13 @@ def busy_cores():
 
 
 def test_three_vehicles_on_busy_cores_start_without_a_failsafe(ros, tmp_path, busy_cores):
-    """No failsafe before every sim is released and flying; one in flight (a sim or a
-    controller not scheduled for 0.2 s on the loaded cores) is said, not a failure:
-    issue 32 stays open for it."""
+    """No vehicle's failsafe before its sim is released and flying; one in flight (a sim
+    or a controller not scheduled for 0.2 s on the loaded cores) is said, not a failure:
+    issue 32 stays open for it. CI once saw quad3's failsafe 0.4 s after the release
+    printed before quad3's release line: the order of the forwarded lines is not the
+    order of the events, their log times are."""
     assert busy_cores >= 2
-    in_flight: list[tuple[int, str]] = []
+    in_flight: list[tuple[int, str, float]] = []
     for run in range(RUNS):
         out_dir = tmp_path / f"run{run}"
         res = subprocess.run(["hover_bringup", "--vehicles", str(VEHICLES), "--duration",
@@ -54,16 +71,21 @@ def test_three_vehicles_on_busy_cores_start_without_a_failsafe(ros, tmp_path, bu
         log = res.stdout + res.stderr
         assert res.returncode == 0, f"run {run}:\n{log[-4000:]}"
         lines = res.stdout.splitlines()  # the bringup's stdout: the nodes' lines as they came
-        released_at = [k for k, ln in enumerate(lines) if "released: sim time starts" in ln]
-        released = sorted(lines[k].split("]")[0] for k in released_at)
-        assert released == [f"[quad{i}/sim_node" for i in range(1, VEHICLES + 1)], f"run {run}"
-        failsafe_at = [k for k, ln in enumerate(lines) if "mode failsafe" in ln]
-        # the start: no failsafe until every sim has been released
-        assert not failsafe_at or failsafe_at[0] > released_at[-1], \
-            f"run {run}: a failsafe at start:\n" + "\n".join(lines[:failsafe_at[0] + 1])[-4000:]
-        if failsafe_at:  # in flight, a process starved for altitude_timeout_s still trips it
-            in_flight.append((run, lines[failsafe_at[0]]))
+        # Each vehicle's events by the time in its nodes' own lines: the bringup forwards
+        # the processes' output as its reader threads get it, not in the order it was written.
+        released = _events(lines, "sim_node", "released: sim time starts")
+        quads = [f"quad{i}" for i in range(1, VEHICLES + 1)]
+        assert sorted(released) == quads and all(len(released[q]) == 1 for q in quads), \
+            f"run {run}: {released}"
+        failsafes = _events(lines, "controller_node", "mode failsafe")
+        for q, times in failsafes.items():
+            # the start: no failsafe before the vehicle's own sim was released
+            assert min(times) > released[q][0], \
+                f"run {run}: {q} failsafe at start:\n" + "\n".join(lines)[-4000:]
+            # in flight, a process starved for altitude_timeout_s still trips it
+            in_flight.append((run, q, round(min(times) - released[q][0], 3)))
         for i in range(1, VEHICLES + 1):
             peak = _max_altitude_m(out_dir / f"altitude-fuzzy_pd-quad{i}.csv")
             assert peak >= 0.9 * SETPOINT_M, f"run {run}: quad{i} reached only {peak:.3f} m"
-    print(f"failsafes in flight (a process starved for 0.2 s), not at start: {in_flight}")
+    print("failsafes in flight (a process starved for 0.2 s), not at start (run, vehicle, "
+          f"seconds after its release): {in_flight}")
