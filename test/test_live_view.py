@@ -354,7 +354,9 @@ def test_a_goal_pose_published_by_a_client_moves_a_position_mode_vehicle(ros, ho
     ros.start("hover_view", "-p", f"view_port:={port}")
     ros.start("sim_node", params_file=hover_yaml)
     ros.start("controller_node", "-p", "controller_node:hold:=position", params_file=hover_yaml)
-    ros.spin_until(lambda: any(s.mode == "control" for s in states), 60.0, "position control")
+    # the test's own pose reader can match the sim after the controller is in control
+    ros.spin_until(lambda: any(s.mode == "control" for s in states) and bool(poses), 60.0,
+                   "position control, and the pose at this reader")
     start_x = poses[-1].pose.position.x
 
     goal = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "world"},
