@@ -18,7 +18,7 @@ from __future__ import annotations
 import tempfile
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 from common import (HOVER_YAML, Domain, Proc, cpu_seconds, log, node_cmd, parse_timing, pct,
                     summarize_windows, write_overrides, rss_mb)
@@ -108,6 +108,25 @@ def _cpu(procs: dict) -> dict:
     return {n: cpu_seconds(p.pid) for n, p in procs.items()}
 
 
+def _window(procs: dict, wait: Callable[[float], object], seconds: float) -> dict:
+    """Each node's CPU share of one core [%] over ``wait(seconds)``, and the window's
+    wall-clock ends [s since the epoch] and its length [s]."""
+    c0, w0, m0 = _cpu(procs), time.time(), time.monotonic()
+    wait(seconds)
+    c1, w1, m1 = _cpu(procs), time.time(), time.monotonic()
+    return {"cpu_pct": {n: 100.0 * (c1[n] - c0[n]) / (m1 - m0) for n in procs},
+            "wall": (w0, w1), "s": m1 - m0}
+
+
+def _sim_timing(sim_log: str, wall: tuple[float, float]) -> dict:
+    """The sim's periodic ``timing:`` lines that fall inside the wall-clock window, combined."""
+    t0, t1 = wall
+    period = [w for w in parse_timing(sim_log) if not w["at_exit"]]
+    inside = [w for w in period if t0 + STATS_PERIOD_S * 0.9 <= w["wall"] <= t1 + 0.05]
+    before = [w for w in period if w["wall"] < t0 + STATS_PERIOD_S * 0.9]
+    return summarize_windows(inside, STATS_PERIOD_S, before[-1]["missed"] if before else 0)
+
+
 def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.0) -> dict:
     tmp = Path(tempfile.mkdtemp(prefix="bench-nodes-"))
     with Domain() as dom:
@@ -117,33 +136,20 @@ def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.
             lis.wait_graph()
             lis.spin_for(warmup_s)
             # ---- window A: three nodes only (the listener has no subscriptions)
-            c0, w0, m0 = _cpu(procs), time.time(), time.monotonic()
-            time.sleep(window_a_s)
-            c1, w1, m1 = _cpu(procs), time.time(), time.monotonic()
-            cpu_a = {n: 100.0 * (c1[n] - c0[n]) / (m1 - m0) for n in procs}
+            a = _window(procs, time.sleep, window_a_s)
             rss = {n: rss_mb(p.pid) for n, p in procs.items()}
             # ---- window B: with the latency listener
             lis.subscribe()
             lis.spin_for(1.0)  # matched and flowing
             lis.alt.clear(), lis.cmd.clear()
             lis.alt_count = lis.cmd_count = 0
-            c2, w2, m2 = _cpu(procs), time.time(), time.monotonic()
-            lis.spin_for(window_b_s)
-            c3, w3, m3 = _cpu(procs), time.time(), time.monotonic()
-            cpu_b = {n: 100.0 * (c3[n] - c2[n]) / (m3 - m2) for n in procs}
+            b = _window(procs, lis.spin_for, window_b_s)
             alive = {n: p.alive() for n, p in procs.items()}
         finally:
             lis.close()
             for p in procs.values():
                 p.stop()
-    lines = parse_timing(procs["sim_node"].output())
-    period = [w for w in lines if not w["at_exit"]]
-
-    def window(t0, t1):
-        inside = [w for w in period if t0 + STATS_PERIOD_S * 0.9 <= w["wall"] <= t1 + 0.05]
-        before = [w for w in period if w["wall"] < t0 + STATS_PERIOD_S * 0.9]
-        return summarize_windows(inside, STATS_PERIOD_S, before[-1]["missed"] if before else 0)
-
+    sim_log = procs["sim_node"].output()
     both = [s for s in lis.alt if s in lis.cmd]
 
     def dist(vals):
@@ -163,9 +169,9 @@ def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.
     src = [lis.alt[s][1] for s in stamps]
     periods = sorted((b - a) * 1e-6 for a, b in zip(src, src[1:]))
     res = {
-        "window_a_s": round(m1 - m0, 2), "window_b_s": round(m3 - m2, 2),
-        "timing_a": window(w0, w1), "timing_b": window(w2, w3),
-        "cpu_pct_a": cpu_a, "cpu_pct_b": cpu_b, "rss_mb": rss, "nodes_alive_at_end": alive,
+        "window_a_s": round(a["s"], 2), "window_b_s": round(b["s"], 2),
+        "timing_a": _sim_timing(sim_log, a["wall"]), "timing_b": _sim_timing(sim_log, b["wall"]),
+        "cpu_pct_a": a["cpu_pct"], "cpu_pct_b": b["cpu_pct"], "rss_mb": rss, "nodes_alive_at_end": alive,
         "latency_ms": {"arrival_diff": lat_arrival, "publication_to_arrival": lat_pub,
                        "callback_diff": lat_cb},
         "listener": {"altitude_received": len(lis.alt), "altitude_expected": expected,
@@ -176,7 +182,7 @@ def run(window_a_s: float = 20.0, window_b_s: float = 12.0, warmup_s: float = 3.
                                            "max": periods[-1] if periods else float("nan")}},
         "logs": str(tmp),
     }
-    log(f"nodes: A {res['timing_a']}, cpu {cpu_a}; latency {res['latency_ms']['arrival_diff']}")
+    log(f"nodes: A {res['timing_a']}, cpu {a['cpu_pct']}; latency {res['latency_ms']['arrival_diff']}")
     return res
 
 
@@ -201,20 +207,13 @@ def drawing_on_off(window_s: float = 12.0, rounds: int = 2, warmup_s: float = 3.
             try:
                 lis.wait_graph()
                 lis.spin_for(warmup_s)
-                c0, w0, m0 = _cpu(procs), time.time(), time.monotonic()
-                time.sleep(window_s)
-                c1, w1, m1 = _cpu(procs), time.time(), time.monotonic()
+                w = _window(procs, time.sleep, window_s)
             finally:
                 lis.close()
                 for p in procs.values():
                     p.stop()
-        period = [w for w in parse_timing(procs["sim_node"].output()) if not w["at_exit"]]
-        inside = [w for w in period if w0 + STATS_PERIOD_S * 0.9 <= w["wall"] <= w1 + 0.05]
-        before = [w for w in period if w["wall"] < w0 + STATS_PERIOD_S * 0.9]
-        out[variant].append({
-            "timing": summarize_windows(inside, STATS_PERIOD_S, before[-1]["missed"] if before else 0),
-            "cpu_pct": {n: 100.0 * (c1[n] - c0[n]) / (m1 - m0) for n in procs},
-            "window_s": round(m1 - m0, 2)})
+        out[variant].append({"timing": _sim_timing(procs["sim_node"].output(), w["wall"]),
+                             "cpu_pct": w["cpu_pct"], "window_s": round(w["s"], 2)})
         log(f"drawing {variant}: {out[variant][-1]}")
     return {"rounds": rounds, "off": DRAWING_OFF, **out, "logs": str(tmp)}
 
